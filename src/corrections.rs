@@ -1,0 +1,351 @@
+//! Density and kernel-gradient corrections (paper eqs. 7-8 and 13-14,
+//! PHYSICS.md section 6).
+//!
+//! * Shepard re-initialisation, rho_i <- sum m_j W_ij / sum V_j W_ij with the
+//!   self term, every N steps (a post-step pass).
+//! * The kernel-gradient correction matrix L_i = M_i^{-1},
+//!   M_i = sum_j V_j grad_i W_ij (x) (x_j - x_i), with a guard that blends
+//!   towards the identity where M is near-singular (free surface corners,
+//!   splash tips, isolated particles).
+
+use crate::diagnostics::Counters;
+use crate::kernel::Kernel;
+use crate::neighbours::Domain;
+use crate::particles::Vector;
+use crate::pipeline::{Context, Matrix, Pass};
+use rayon::prelude::*;
+use std::sync::atomic::Ordering;
+
+/// Guard thresholds of PHYSICS.md 6.2.
+const BLEND_LO: f64 = 0.2;
+const BLEND_HI: f64 = 0.4;
+const MAX_INVERSE_NORM: f64 = 6.0;
+
+/// Minimum neighbour count for a trusted correction (2D: 6, 3D: 12).
+pub fn min_neighbours(dim: usize) -> usize {
+    if dim == 2 {
+        6
+    } else {
+        12
+    }
+}
+
+/// The guarded correction from the moment matrix M and the neighbour count.
+/// Returns (L, weight w in [0, 1]).
+pub fn guarded_inverse<const D: usize>(m: &Matrix<D>, n_neighbours: usize) -> (Matrix<D>, f64) {
+    let id = Matrix::<D>::identity();
+    if n_neighbours < min_neighbours(D) {
+        return (id, 0.0);
+    }
+    let det = determinant(m);
+    let d_hat = if det > 0.0 { det.powf(1.0 / D as f64) } else { 0.0 };
+    let mut w = ((d_hat - BLEND_LO) / (BLEND_HI - BLEND_LO)).clamp(0.0, 1.0);
+    if w == 0.0 {
+        return (id, 0.0);
+    }
+    match inverse(m, det) {
+        Some(inv) if inv.iter().all(|v| v.is_finite()) && inv.norm() <= MAX_INVERSE_NORM => {
+            (inv * w + id * (1.0 - w), w)
+        }
+        _ => {
+            w = 0.0;
+            (id, w)
+        }
+    }
+}
+
+/// Closed-form determinant of a 2x2 or 3x3 matrix.
+#[inline]
+pub fn determinant<const D: usize>(m: &Matrix<D>) -> f64 {
+    match D {
+        2 => m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)],
+        3 => {
+            m[(0, 0)] * (m[(1, 1)] * m[(2, 2)] - m[(1, 2)] * m[(2, 1)])
+                - m[(0, 1)] * (m[(1, 0)] * m[(2, 2)] - m[(1, 2)] * m[(2, 0)])
+                + m[(0, 2)] * (m[(1, 0)] * m[(2, 1)] - m[(1, 1)] * m[(2, 0)])
+        }
+        _ => unreachable!("dimension 2 or 3"),
+    }
+}
+
+/// Cofactor inverse given the determinant; None when det is 0.
+#[inline]
+pub fn inverse<const D: usize>(m: &Matrix<D>, det: f64) -> Option<Matrix<D>> {
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let mut inv = Matrix::<D>::zeros();
+    let c = |r: usize, k: usize| m[(r, k)];
+    match D {
+        2 => {
+            inv[(0, 0)] = c(1, 1);
+            inv[(0, 1)] = -c(0, 1);
+            inv[(1, 0)] = -c(1, 0);
+            inv[(1, 1)] = c(0, 0);
+        }
+        3 => {
+            for r in 0..3 {
+                for k in 0..3 {
+                    // inverse(r, k) = cofactor(k, r) / det
+                    let (a0, a1) = ((k + 1) % 3, (k + 2) % 3);
+                    let (b0, b1) = ((r + 1) % 3, (r + 2) % 3);
+                    inv[(r, k)] = c(a0, b0) * c(a1, b1) - c(a0, b1) * c(a1, b0);
+                }
+            }
+        }
+        _ => unreachable!("dimension 2 or 3"),
+    }
+    Some(inv / det)
+}
+
+/// M_i for a particle at x_i from (x_j, V_j) neighbours.
+#[inline]
+pub fn moment_matrix<const D: usize>(
+    kernel: &Kernel,
+    dom: &Domain<D>,
+    xi: &Vector<D>,
+    neighbours: impl Iterator<Item = (Vector<D>, f64)>,
+) -> (Matrix<D>, usize) {
+    let mut m = Matrix::<D>::zeros();
+    let mut n = 0;
+    for (xj, vj) in neighbours {
+        let x_ij = dom.displacement(xi, &xj);
+        let r = x_ij.norm();
+        if r < 1e-6 * kernel.h {
+            continue;
+        }
+        let grad = x_ij * kernel.dw_over_r(r);
+        // (grad W) (x) (x_j - x_i): gradient index first (R6)
+        m += grad * (-x_ij).transpose() * vj;
+        n += 1;
+    }
+    (m, n)
+}
+
+pub struct GradientCorrectionPass;
+
+impl<const D: usize> Pass<D> for GradientCorrectionPass {
+    fn name(&self) -> &'static str {
+        "gradient_correction"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["gradient_correction"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        let p = &ctx.particles;
+        let nl = &ctx.neighbours;
+        let kernel = ctx.kernel;
+        let rho0 = ctx.eos.rest_density;
+        let blended: u64 = ctx.correction[..nf]
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, l)| {
+                let fluid = nl
+                    .fluid_fluid
+                    .row(i)
+                    .iter()
+                    .map(|&j| (p.positions[j as usize], p.masses[j as usize] / p.densities[j as usize]));
+                let wall = nl
+                    .fluid_wall
+                    .row(i)
+                    .iter()
+                    .map(|&w| (p.positions[w as usize], p.masses[w as usize] / rho0));
+                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions[i], fluid.chain(wall));
+                let (li, w) = guarded_inverse(&m, n);
+                *l = li;
+                (w < 1.0) as u64
+            })
+            .sum();
+        ctx.counters.blended_last.store(blended, Ordering::Relaxed);
+        Counters::add(&ctx.counters.blended_total, blended);
+        Ok(())
+    }
+}
+
+/// Shepard density re-initialisation every `every` steps (post-step). It
+/// rebuilds the neighbour lists first, because the last lists belong to the
+/// mid-step state.
+pub struct ShepardPass {
+    pub every: u64,
+}
+
+impl<const D: usize> Pass<D> for ShepardPass {
+    fn name(&self) -> &'static str {
+        "shepard"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["shepard"]
+    }
+    fn due(&self, step: u64) -> bool {
+        // `step` counts completed steps; run after every `every`-th
+        step > 0 && step % self.every == 0
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        ctx.neighbours.update(&ctx.particles.positions, nf);
+        let kernel = ctx.kernel;
+        let eos = ctx.eos;
+        let nl = &ctx.neighbours;
+        let p = &mut ctx.particles;
+        let w0 = kernel.w(0.0);
+        let (pos, mass, rho_all) = (&p.positions, &p.masses, &p.densities);
+        let new_rho: Vec<f64> = (0..nf)
+            .into_par_iter()
+            .map(|i| {
+                // self term first (R7)
+                let mut num = mass[i] * w0;
+                let mut den = mass[i] / rho_all[i] * w0;
+                for &j in nl.fluid_fluid.row(i) {
+                    let j = j as usize;
+                    let w = kernel.w(nl.domain.displacement(&pos[i], &pos[j]).norm());
+                    num += mass[j] * w;
+                    den += mass[j] / rho_all[j] * w;
+                }
+                for &wi in nl.fluid_wall.row(i) {
+                    let wi = wi as usize;
+                    let w = kernel.w(nl.domain.displacement(&pos[i], &pos[wi]).norm());
+                    // walls enter with V_w = m_w / rho0 and their Adami density
+                    let vw = mass[wi] / eos.rest_density;
+                    num += rho_all[wi] * vw * w;
+                    den += vw * w;
+                }
+                num / den
+            })
+            .collect();
+        p.densities[..nf].copy_from_slice(&new_rho);
+        p.pressures[..nf].par_iter_mut().zip(&p.densities[..nf]).for_each(|(pr, &r)| *pr = eos.pressure(r));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+
+    fn lattice_2d(n: i64, dx: f64, jitter: f64, seed: u64) -> Vec<Vector<2>> {
+        let mut s = seed;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 1_000_000) as f64 / 1_000_000.0 - 0.5
+        };
+        let mut v = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                v.push(Vector::<2>::new(i as f64 * dx + jitter * dx * rnd(), j as f64 * dx + jitter * dx * rnd()));
+            }
+        }
+        v
+    }
+
+    fn lattice_3d(n: i64, dx: f64, jitter: f64) -> Vec<Vector<3>> {
+        let mut s = 7u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 1_000_000) as f64 / 1_000_000.0 - 0.5
+        };
+        let mut v = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in -n..=n {
+                    v.push(Vector::<3>::new(
+                        i as f64 * dx + jitter * dx * rnd(),
+                        j as f64 * dx + jitter * dx * rnd(),
+                        k as f64 * dx + jitter * dx * rnd(),
+                    ));
+                }
+            }
+        }
+        v
+    }
+
+    /// The corrected gradient of a linear field f = a + b.x is exact:
+    /// sum_j V_j (f_j - f_i) L_i grad W = b, to round-off.
+    fn check_linear<const D: usize>(pts: &[Vector<D>], dx: f64) {
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.3 * dx, D);
+        let dom = Domain::open(Vector::<D>::zeros());
+        let vol = dx.powi(D as i32);
+        let b = Vector::<D>::from_iterator((0..D).map(|a| 0.7 - 1.3 * a as f64));
+        let f = |x: &Vector<D>| 2.0 + b.dot(x);
+        let i = pts.len() / 2; // the central particle
+        let xi = pts[i];
+        let nb: Vec<_> = pts
+            .iter()
+            .enumerate()
+            .filter(|(j, x)| *j != i && (xi - *x).norm() < 2.0 * kernel.h)
+            .map(|(_, x)| (*x, vol))
+            .collect();
+        let (m, n) = moment_matrix(&kernel, &dom, &xi, nb.iter().cloned());
+        let (l, w) = guarded_inverse(&m, n);
+        assert_eq!(w, 1.0);
+        let mut g = Vector::<D>::zeros();
+        for (xj, vj) in &nb {
+            let x_ij = xi - xj;
+            let grad = x_ij * kernel.dw_over_r(x_ij.norm());
+            g += (l * grad) * ((f(xj) - f(&xi)) * vj);
+        }
+        assert!((g - b).norm() < 1e-10 * b.norm(), "corrected gradient {g:?} vs {b:?}");
+    }
+
+    #[test]
+    fn correction_reproduces_linear_gradients_on_perturbed_clouds() {
+        check_linear(&lattice_2d(4, 0.1, 0.4, 12345), 0.1);
+        check_linear(&lattice_2d(4, 0.1, 0.2, 999), 0.1);
+        check_linear(&lattice_3d(3, 0.1, 0.3), 0.1);
+    }
+
+    #[test]
+    fn near_singular_configurations_blend_to_identity() {
+        let id2 = Matrix::<2>::identity();
+        // single particle, a pair, a collinear line: no neighbours / rank deficient
+        let (l, w) = guarded_inverse(&Matrix::<2>::zeros(), 0);
+        assert_eq!((l, w), (id2, 0.0));
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.3, 2);
+        let dom = Domain::open(Vector::<2>::zeros());
+        let line: Vec<_> = (-3..=3).filter(|&k| k != 0).map(|k| (Vector::<2>::new(k as f64, 0.0), 1.0)).collect();
+        let (m, n) = moment_matrix(&kernel, &dom, &Vector::<2>::zeros(), line.into_iter());
+        let (l, w) = guarded_inverse(&m, n);
+        assert!(l.iter().all(|v| v.is_finite()));
+        assert_eq!(w, 0.0);
+        assert_eq!(l, id2);
+        // a 90-degree corner of a lattice quadrant (d_hat ~ 0.19): blended to I
+        let corner: Vec<_> = (0..4)
+            .flat_map(|a| (0..4).map(move |b| (a, b)))
+            .filter(|&(a, b)| (a, b) != (0, 0))
+            .map(|(a, b)| (Vector::<2>::new(a as f64, b as f64), 1.0))
+            .collect();
+        let (m, n) = moment_matrix(&kernel, &dom, &Vector::<2>::zeros(), corner.into_iter());
+        let (l, w) = guarded_inverse(&m, n);
+        assert!(w < 1.0, "corner weight {w}");
+        assert!(l.iter().all(|v| v.is_finite()) && (l - id2).norm() < 5.0);
+        // 3D single pair
+        let (l3, w3) = guarded_inverse(&Matrix::<3>::zeros(), 1);
+        assert_eq!((l3, w3), (Matrix::<3>::identity(), 0.0));
+    }
+
+    #[test]
+    fn closed_form_inverse_is_exact() {
+        let m3 = Matrix::<3>::new(2.0, 0.3, -0.1, 0.2, 1.5, 0.4, -0.3, 0.1, 0.9);
+        let inv = inverse(&m3, determinant(&m3)).unwrap();
+        assert!((inv * m3 - Matrix::<3>::identity()).norm() < 1e-14);
+        let m2 = Matrix::<2>::new(1.2, -0.4, 0.3, 0.8);
+        let inv = inverse(&m2, determinant(&m2)).unwrap();
+        assert!((inv * m2 - Matrix::<2>::identity()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn perfect_lattice_gives_identity_moment() {
+        let pts = lattice_2d(5, 1.0, 0.0, 1);
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.3, 2);
+        let dom = Domain::open(Vector::<2>::zeros());
+        let i = pts.len() / 2;
+        let nb = pts.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, x)| (*x, 1.0));
+        let (m, _) = moment_matrix(&kernel, &dom, &pts[i], nb);
+        assert!((m - Matrix::<2>::identity()).norm() < 0.02, "{m:?}");
+    }
+}

@@ -1,0 +1,204 @@
+//! The fused fluid pair loop: continuity, momentum (pressure flux,
+//! artificial and physical viscosity) and, when asked, internal energy
+//! (PHYSICS.md sections 5.1-5.4, paper eq. 3), plus the gravity pass.
+//!
+//! One gather loop per fluid particle walks its fluid and wall neighbours
+//! in list order and writes only its own rates, so sums are identical on
+//! any thread count. The flux (`F`) and the switches (`VISC`, `ENERGY`,
+//! `KGC`) are compile-time parameters: an effect that is off is not in the
+//! compiled loop at all.
+
+use crate::diagnostics::Counters;
+use crate::particles::Vector;
+use crate::pipeline::{Context, Matrix, Pass, WallSlip};
+use crate::riemann::{Flux, SideState};
+use crate::viscosity::{monaghan_pi, morris_factor};
+use rayon::prelude::*;
+
+pub struct FluidRatesPass<F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
+    pub flux: F,
+}
+
+struct Out<const D: usize> {
+    drho: f64,
+    acc: Vector<D>,
+    de: f64,
+    coincident: u64,
+}
+
+impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F, VISC, ENERGY, KGC> {
+    #[inline(always)]
+    fn particle<const D: usize>(&self, ctx: &Context<D>, i: usize) -> Out<D>
+    where
+        F: Flux<D>,
+    {
+        let p = &ctx.particles;
+        let nl = &ctx.neighbours;
+        let kernel = &ctx.kernel;
+        let eos = &ctx.eos;
+        let prm = &ctx.params;
+        let h = kernel.h;
+        let min_r2 = (1e-6 * h) * (1e-6 * h);
+        let av = prm.av_alpha > 0.0 || prm.av_beta > 0.0;
+        let mu2 = 2.0 * prm.viscosity;
+
+        let xi = p.positions[i];
+        let si = SideState { v: p.velocities[i], rho: p.densities[i], p: p.pressures[i], c: eos.sound(p.densities[i]) };
+        let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
+        let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, coincident: 0 };
+
+        // fluid neighbours
+        for &j in nl.fluid_fluid.row(i) {
+            let j = j as usize;
+            let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+            let r2 = x_ij.norm_squared();
+            if r2 < min_r2 {
+                out.coincident += 1;
+                continue;
+            }
+            let r = r2.sqrt();
+            let e_ij = x_ij / r;
+            let grad = x_ij * kernel.dw_over_r(r);
+            let rho_j = p.densities[j];
+            let sj = SideState { v: p.velocities[j], rho: rho_j, p: p.pressures[j], c: eos.sound(rho_j) };
+            let (g_tilde, g_bar) = if KGC {
+                (li * grad, (li + ctx.correction[j]) * grad * 0.5)
+            } else {
+                (grad, grad)
+            };
+            let fl = self.flux.pair(&si, &sj, &e_ij);
+            let m_j = p.masses[j];
+            let v_ij = si.v - sj.v;
+            let pi = if av {
+                monaghan_pi(prm.av_alpha, prm.av_beta, &v_ij, &x_ij, r2, h, 0.5 * (si.c + sj.c), 0.5 * (si.rho + rho_j))
+            } else {
+                0.0
+            };
+            out.drho += m_j * fl.cont.dot(&g_tilde);
+            out.acc -= g_bar * (m_j * (fl.press + pi));
+            if ENERGY {
+                out.de += m_j * (fl.press + pi) * fl.work.dot(&g_bar);
+            }
+            if VISC {
+                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
+                out.acc += v_ij * (m_j * k);
+                if ENERGY {
+                    out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                }
+            }
+        }
+
+        // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
+        let nf = p.n_fluid;
+        for &w in nl.fluid_wall.row(i) {
+            let w = w as usize;
+            let x_ij = nl.domain.displacement(&xi, &p.positions[w]);
+            let r2 = x_ij.norm_squared();
+            if r2 < min_r2 {
+                out.coincident += 1;
+                continue;
+            }
+            let r = r2.sqrt();
+            let e_ij = x_ij / r;
+            let grad = x_ij * kernel.dw_over_r(r);
+            let rho_w = p.densities[w];
+            let sw = SideState { v: self.flux.wall_side_velocity(&si.v), rho: rho_w, p: p.pressures[w], c: eos.sound(rho_w) };
+            let g = if KGC { li * grad } else { grad };
+            let fl = self.flux.pair(&si, &sw, &e_ij);
+            let m_w = p.masses[w];
+            let pi = if av {
+                // the wall's own velocity for the artificial viscosity
+                let v_iw = si.v - p.velocities[w];
+                monaghan_pi(prm.av_alpha, prm.av_beta, &v_iw, &x_ij, r2, h, 0.5 * (si.c + sw.c), 0.5 * (si.rho + rho_w))
+            } else {
+                0.0
+            };
+            out.drho += m_w * fl.cont.dot(&g);
+            out.acc -= g * (m_w * (fl.press + pi));
+            if ENERGY {
+                out.de += m_w * (fl.press + pi) * fl.work.dot(&g);
+            }
+            if VISC && prm.wall_slip == WallSlip::NoSlip {
+                let v_iw = si.v - ctx.wall_velocity[w - nf];
+                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_w, r2, h);
+                out.acc += v_iw * (m_w * k);
+                if ENERGY {
+                    out.de -= 0.5 * m_w * k * v_iw.norm_squared();
+                }
+            }
+        }
+        out
+    }
+}
+
+impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
+    for FluidRatesPass<F, VISC, ENERGY, KGC>
+{
+    fn name(&self) -> &'static str {
+        "fluid_rates"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        let mut e = vec!["continuity", "momentum", F::NAME];
+        if VISC {
+            e.push("viscosity");
+        }
+        if ENERGY {
+            e.push("energy");
+        }
+        if KGC {
+            e.push("gradient_correction");
+        }
+        e
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        let mut rates = std::mem::take(&mut ctx.rates);
+        let this = &*self;
+        let c = &*ctx;
+        let coincident: u64 = if ENERGY {
+            (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, (dr, a, de))| {
+                    let o = this.particle(c, i);
+                    *dr = o.drho;
+                    *a = o.acc;
+                    *de = o.de;
+                    o.coincident
+                })
+                .sum()
+        } else {
+            (&mut rates.drho[..nf], &mut rates.acc[..nf])
+                .into_par_iter()
+                .enumerate()
+                .map(|(i, (dr, a))| {
+                    let o = this.particle(c, i);
+                    *dr = o.drho;
+                    *a = o.acc;
+                    o.coincident
+                })
+                .sum()
+        };
+        ctx.rates = rates;
+        Counters::add(&ctx.counters.coincident_pairs, coincident);
+        Ok(())
+    }
+}
+
+/// Adds the body force g to every fluid particle.
+pub struct GravityPass;
+
+impl<const D: usize> Pass<D> for GravityPass {
+    fn name(&self) -> &'static str {
+        "gravity"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["gravity"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let g = ctx.params.gravity;
+        let nf = ctx.particles.n_fluid;
+        ctx.rates.acc[..nf].par_iter_mut().for_each(|a| *a += g);
+        Ok(())
+    }
+}

@@ -1,0 +1,169 @@
+//! Time integration: explicit midpoint predictor-corrector (PHYSICS.md 9)
+//! and the adaptive time step with its four constraints.
+
+use crate::particles::Vector;
+use crate::pipeline::Context;
+use rayon::prelude::*;
+
+/// Which constraint set the time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DtCriterion {
+    Acoustic,
+    Viscous,
+    Force,
+    Capillary,
+}
+
+impl DtCriterion {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Acoustic => "acoustic (CFL)",
+            Self::Viscous => "viscous",
+            Self::Force => "force (acceleration)",
+            Self::Capillary => "capillary",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct TimeStep {
+    pub dt: f64,
+    pub criterion: DtCriterion,
+    /// Index of the particle that set the acoustic or force limit.
+    pub particle: usize,
+    pub acoustic: f64,
+}
+
+/// dt = min(C h/(c + |v|)_min, 0.125 h^2/nu, 0.25 sqrt(h/|a|)_min,
+/// 0.25 sqrt(rho0 h^3 / (2 pi sigma))).
+pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> TimeStep {
+    let nf = ctx.particles.n_fluid;
+    let h = ctx.kernel.h;
+    let eos = &ctx.eos;
+    let p = &ctx.particles;
+    let (ac_idx, ac_dt) = (0..nf)
+        .into_par_iter()
+        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
+        .reduce(|| (usize::MAX, f64::INFINITY), |a, b| if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+    let mut best = TimeStep { dt: ac_dt, criterion: DtCriterion::Acoustic, particle: ac_idx, acoustic: ac_dt };
+    if ctx.params.viscosity > 0.0 {
+        let nu = ctx.params.viscosity / eos.rest_density;
+        let dt = 0.125 * h * h / nu;
+        if dt < best.dt {
+            best = TimeStep { dt, criterion: DtCriterion::Viscous, particle: 0, ..best };
+        }
+    }
+    if use_acc && !ctx.rates.acc.is_empty() {
+        let (i, a_max) = ctx.rates.acc[..nf]
+            .par_iter()
+            .enumerate()
+            .map(|(i, a)| (i, a.norm()))
+            .reduce(|| (usize::MAX, 0.0), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+        if a_max > 0.0 {
+            let dt = 0.25 * (h / a_max).sqrt();
+            if dt < best.dt {
+                best = TimeStep { dt, criterion: DtCriterion::Force, particle: i, ..best };
+            }
+        }
+    } else {
+        let g = ctx.params.gravity.norm();
+        if g > 0.0 {
+            let dt = 0.25 * (h / g).sqrt();
+            if dt < best.dt {
+                best = TimeStep { dt, criterion: DtCriterion::Force, particle: 0, ..best };
+            }
+        }
+    }
+    if ctx.params.surface_tension > 0.0 {
+        let dt = 0.25 * (eos.rest_density * h * h * h / (2.0 * std::f64::consts::PI * ctx.params.surface_tension)).sqrt();
+        if dt < best.dt {
+            best = TimeStep { dt, criterion: DtCriterion::Capillary, particle: 0, ..best };
+        }
+    }
+    best
+}
+
+/// The state at the start of a step: the base of the midpoint update and
+/// the roll-back point when a step fails.
+#[derive(Clone, Debug, Default)]
+pub struct StepStart<const D: usize> {
+    pub positions: Vec<Vector<D>>,
+    pub velocities: Vec<Vector<D>>,
+    pub densities: Vec<f64>,
+    pub pressures: Vec<f64>,
+    pub energies: Vec<f64>,
+}
+
+impl<const D: usize> StepStart<D> {
+    pub fn new(ctx: &Context<D>) -> Self {
+        let p = &ctx.particles;
+        Self {
+            positions: p.positions[..p.n_fluid].to_vec(),
+            velocities: p.velocities[..p.n_fluid].to_vec(),
+            densities: p.densities.clone(),
+            pressures: p.pressures.clone(),
+            energies: p.energies.clone(),
+        }
+    }
+
+    pub fn save(&mut self, ctx: &Context<D>) {
+        let p = &ctx.particles;
+        let nf = p.n_fluid;
+        self.positions.copy_from_slice(&p.positions[..nf]);
+        self.velocities.copy_from_slice(&p.velocities[..nf]);
+        self.densities.copy_from_slice(&p.densities);
+        self.pressures.copy_from_slice(&p.pressures);
+        self.energies.copy_from_slice(&p.energies);
+    }
+
+    /// Put the saved state back, in place (numpy views stay valid).
+    pub fn restore(&self, ctx: &mut Context<D>) {
+        let p = &mut ctx.particles;
+        let nf = p.n_fluid;
+        p.positions[..nf].copy_from_slice(&self.positions);
+        p.velocities[..nf].copy_from_slice(&self.velocities);
+        p.densities.copy_from_slice(&self.densities);
+        p.pressures.copy_from_slice(&self.pressures);
+        p.energies.copy_from_slice(&self.energies);
+    }
+
+    /// S = S^n + tau R(current), then p = p(rho). The position rate uses
+    /// the current velocity (v^n in the predictor, v^{n+1/2} in the
+    /// corrector) plus the XSPH correction.
+    pub fn advance(&self, ctx: &mut Context<D>, tau: f64) {
+        let nf = ctx.particles.n_fluid;
+        let eos = ctx.eos;
+        let dom = ctx.neighbours.domain;
+        let periodic = dom.any_periodic();
+        let rates = &ctx.rates;
+        let p = &mut ctx.particles;
+        let xsph = !rates.xsph.is_empty();
+        (&mut p.positions[..nf], &mut p.velocities[..nf])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (x, v))| {
+                let mut rate = *v;
+                if xsph {
+                    rate += rates.xsph[i];
+                }
+                *x = self.positions[i] + rate * tau;
+                if periodic {
+                    dom.wrap(x);
+                }
+                *v = self.velocities[i] + rates.acc[i] * tau;
+            });
+        (&mut p.densities[..nf], &mut p.pressures[..nf])
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, (rho, pr))| {
+                *rho = self.densities[i] + rates.drho[i] * tau;
+                *pr = eos.pressure(*rho);
+            });
+        if !p.energies.is_empty() {
+            p.energies[..nf]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
+        }
+    }
+}

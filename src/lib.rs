@@ -1,0 +1,47 @@
+//! dropsph: Riemann-solver SPH with inter-particle-interaction-force surface
+//! tension, for drops hitting walls and other free-surface flows.
+//!
+//! Reproduces Su, Ma, Liu & Chang, Acta Phys. Sin. 62, 064702 (2013). The
+//! physics follows `PHYSICS.md` (the paper's equations, reconstructed); each
+//! module names the section and equations it implements. One source serves
+//! 2D and 3D through `const D: usize`. Nothing here depends on Python; the
+//! bindings live in `python/` behind the `python` feature.
+//!
+//! Modules, one per concept:
+//! - [`kernel`] cubic spline and Wendland C2 kernels
+//! - [`neighbours`] cell-linked-list search, periodic domains
+//! - [`eos`] Tait equation of state
+//! - [`riemann`] acoustic Riemann solver and the classical flux
+//! - [`equations`] the fused continuity/momentum/energy pair loop, gravity
+//! - [`viscosity`] Morris and Monaghan viscous terms
+//! - [`corrections`] Shepard density and kernel-gradient correction
+//! - [`surface_tension`] IIF surface tension and its calibration
+//! - [`walls`] Adami dummy-particle walls
+//! - [`xsph`] XSPH position correction
+//! - [`integrator`] midpoint predictor-corrector and adaptive dt
+//! - [`pipeline`] passes, the shared context, timings
+//! - [`scene`] scene description and validation
+//! - [`simulation`] the stepping loop, guards and roll-back
+//! - [`diagnostics`] counters and finite-value checks
+//! - [`error`] error types
+
+pub mod corrections;
+pub mod diagnostics;
+pub mod eos;
+pub mod equations;
+pub mod error;
+pub mod integrator;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod pipeline;
+pub mod riemann;
+pub mod scene;
+pub mod simulation;
+pub mod surface_tension;
+pub mod viscosity;
+pub mod walls;
+pub mod xsph;
+
+#[cfg(feature = "python")]
+mod python;

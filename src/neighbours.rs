@@ -1,0 +1,403 @@
+//! Cell-linked-list neighbour search (cell size = kernel support 2h).
+//!
+//! Particles are binned by integer cell coordinates packed into one sortable
+//! key; each query scans the 3^D surrounding cells with one binary search per
+//! row of three cells. The result is stored as compressed rows (CSR), one row
+//! per query particle, in a fixed order (cell key, then particle index), so
+//! every gather loop that walks it sums in the same order on any number of
+//! threads. Fluid-fluid, fluid-wall and wall-fluid relations are separate
+//! lists: the walls never move, so their grid is built once.
+
+use crate::particles::Vector;
+use rayon::prelude::*;
+
+/// Periodic wrapping of a rectangular domain, axis by axis.
+#[derive(Clone, Copy, Debug)]
+pub struct Domain<const D: usize> {
+    pub lo: Vector<D>,
+    pub length: Vector<D>,
+    pub periodic: [bool; D],
+}
+
+impl<const D: usize> Domain<D> {
+    pub fn open(lo: Vector<D>) -> Self {
+        Self { lo, length: Vector::<D>::repeat(f64::INFINITY), periodic: [false; D] }
+    }
+
+    pub fn any_periodic(&self) -> bool {
+        self.periodic.iter().any(|&p| p)
+    }
+
+    /// x_i - x_j under the minimum-image convention.
+    #[inline]
+    pub fn displacement(&self, xi: &Vector<D>, xj: &Vector<D>) -> Vector<D> {
+        let mut d = xi - xj;
+        for a in 0..D {
+            if self.periodic[a] {
+                let l = self.length[a];
+                d[a] -= l * (d[a] / l).round();
+            }
+        }
+        d
+    }
+
+    /// Map a position back into the periodic box.
+    #[inline]
+    pub fn wrap(&self, x: &mut Vector<D>) {
+        for a in 0..D {
+            if self.periodic[a] {
+                let l = self.length[a];
+                x[a] = self.lo[a] + (x[a] - self.lo[a]).rem_euclid(l);
+            }
+        }
+    }
+}
+
+/// Compressed rows: row q holds `indices[offsets[q]..offsets[q+1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct Csr {
+    pub offsets: Vec<usize>,
+    pub indices: Vec<u32>,
+}
+
+impl Csr {
+    #[inline]
+    pub fn row(&self, q: usize) -> &[u32] {
+        &self.indices[self.offsets[q]..self.offsets[q + 1]]
+    }
+    pub fn rows(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+    pub fn total(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Fill the rows in parallel, chunk by chunk, then concatenate in order.
+    /// `f(q, out)` appends row q's entries to `out`.
+    pub fn build(&mut self, n_rows: usize, f: impl Fn(usize, &mut Vec<u32>) + Sync) {
+        const CHUNK: usize = 256;
+        let n_chunks = n_rows.div_ceil(CHUNK);
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n_chunks)
+            .into_par_iter()
+            .map(|c| {
+                let (start, end) = (c * CHUNK, ((c + 1) * CHUNK).min(n_rows));
+                let mut idx = Vec::with_capacity((end - start) * 24);
+                let mut counts = Vec::with_capacity(end - start);
+                for q in start..end {
+                    let before = idx.len();
+                    f(q, &mut idx);
+                    counts.push((idx.len() - before) as u32);
+                }
+                (idx, counts)
+            })
+            .collect();
+        self.offsets.clear();
+        self.offsets.reserve(n_rows + 1);
+        self.offsets.push(0);
+        self.indices.clear();
+        let total: usize = parts.iter().map(|p| p.0.len()).sum();
+        self.indices.reserve(total);
+        let mut acc = 0usize;
+        for (idx, counts) in &parts {
+            for &c in counts {
+                acc += c as usize;
+                self.offsets.push(acc);
+            }
+            self.indices.extend_from_slice(idx);
+        }
+    }
+}
+
+const KEY_BITS: u32 = 21;
+const KEY_OFFSET: i64 = 1 << (KEY_BITS - 1);
+const KEY_MASK: i64 = (1 << KEY_BITS) - 1;
+
+/// A binned set of particles (a contiguous index range of the particle
+/// arrays), sorted by cell key.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    cell: f64,
+    inv_cell: f64,
+    origin: Vector<D>,
+    /// Cells per axis along periodic axes (unused for open axes).
+    n_cells: [i64; D],
+    domain: Domain<D>,
+    /// (cell key, particle index), sorted.
+    entries: Vec<(u64, u32)>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// `cell` must be >= the search radius. On periodic axes the cell is
+    /// stretched so that a whole number (>= 3) of cells fills the box.
+    pub fn new(cell: f64, domain: Domain<D>) -> Self {
+        let mut n_cells = [1i64; D];
+        let mut c = cell;
+        for a in 0..D {
+            if domain.periodic[a] {
+                let n = (domain.length[a] / cell).floor().max(1.0) as i64;
+                n_cells[a] = n;
+                // every periodic axis shares one cell size: the largest
+                c = c.max(domain.length[a] / n as f64);
+            }
+        }
+        Self {
+            cell: c,
+            inv_cell: 1.0 / c,
+            origin: domain.lo,
+            n_cells,
+            domain,
+            entries: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn coords(&self, x: &Vector<D>) -> [i64; D] {
+        let mut c = [0i64; D];
+        for a in 0..D {
+            let v = ((x[a] - self.origin[a]) * self.inv_cell).floor() as i64;
+            c[a] = if self.domain.periodic[a] {
+                v.rem_euclid(self.n_cells[a])
+            } else {
+                v.clamp(-KEY_OFFSET + 2, KEY_OFFSET - 2)
+            };
+        }
+        c
+    }
+
+    #[inline]
+    fn key(c: &[i64; D]) -> u64 {
+        let mut k: i64 = 0;
+        for a in (0..D).rev() {
+            k = (k << KEY_BITS) | ((c[a] + KEY_OFFSET) & KEY_MASK);
+        }
+        k as u64
+    }
+
+    /// Re-bin the particles `range` of `positions`.
+    pub fn rebuild(&mut self, positions: &[Vector<D>], range: std::ops::Range<usize>) {
+        self.entries.clear();
+        let start = range.start;
+        let this = &*self;
+        let new: Vec<(u64, u32)> = positions[range]
+            .par_iter()
+            .enumerate()
+            .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32))
+            .collect();
+        self.entries = new;
+        self.entries.par_sort_unstable();
+    }
+
+    /// Append every binned particle j != `exclude` with |x - x_j| < radius.
+    pub fn query(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        radius: f64,
+        exclude: u32,
+        out: &mut Vec<u32>,
+    ) {
+        debug_assert!(radius <= self.cell * (1.0 + 1e-12));
+        let r2 = radius * radius;
+        let c = self.coords(x);
+        // iterate over the 3^(D-1) rows perpendicular to axis 0
+        let rows = 3usize.pow((D - 1) as u32);
+        for row in 0..rows {
+            let mut cc = c;
+            let mut code = row;
+            for a in 1..D {
+                let off = (code % 3) as i64 - 1;
+                code /= 3;
+                let v = c[a] + off;
+                // scenes guarantee >= 3 cells on a periodic axis, so the three
+                // wrapped cells are distinct
+                cc[a] = if self.domain.periodic[a] { v.rem_euclid(self.n_cells[a]) } else { v };
+            }
+            if self.domain.periodic[0] {
+                for off in -1i64..=1 {
+                    let mut c1 = cc;
+                    c1[0] = (c[0] + off).rem_euclid(self.n_cells[0]);
+                    let k = Self::key(&c1);
+                    self.scan(positions, x, r2, exclude, k, k, out);
+                }
+            } else {
+                let mut lo = cc;
+                lo[0] = c[0] - 1;
+                let mut hi = cc;
+                hi[0] = c[0] + 1;
+                self.scan(positions, x, r2, exclude, Self::key(&lo), Self::key(&hi), out);
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn scan(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        r2: f64,
+        exclude: u32,
+        klo: u64,
+        khi: u64,
+        out: &mut Vec<u32>,
+    ) {
+        let a = self.entries.partition_point(|e| e.0 < klo);
+        let b = a + self.entries[a..].partition_point(|e| e.0 <= khi);
+        for &(_, j) in &self.entries[a..b] {
+            if j == exclude {
+                continue;
+            }
+            let d = self.domain.displacement(x, &positions[j as usize]);
+            if d.norm_squared() < r2 {
+                out.push(j);
+            }
+        }
+    }
+}
+
+/// The three neighbour relations a rate evaluation needs.
+#[derive(Clone, Debug)]
+pub struct NeighbourLists<const D: usize> {
+    pub radius: f64,
+    pub domain: Domain<D>,
+    fluid_grid: CellGrid<D>,
+    wall_grid: CellGrid<D>,
+    /// fluid i -> fluid j (j != i)
+    pub fluid_fluid: Csr,
+    /// fluid i -> wall w (absolute particle indices)
+    pub fluid_wall: Csr,
+    /// wall (w - n_fluid) -> fluid f
+    pub wall_fluid: Csr,
+}
+
+impl<const D: usize> NeighbourLists<D> {
+    pub fn new(radius: f64, domain: Domain<D>, positions: &[Vector<D>], n_fluid: usize) -> Self {
+        let mut wall_grid = CellGrid::new(radius, domain);
+        wall_grid.rebuild(positions, n_fluid..positions.len());
+        Self {
+            radius,
+            domain,
+            fluid_grid: CellGrid::new(radius, domain),
+            wall_grid,
+            fluid_fluid: Csr::default(),
+            fluid_wall: Csr::default(),
+            wall_fluid: Csr::default(),
+        }
+    }
+
+    /// Rebuild all lists for the current positions (walls are fixed).
+    pub fn update(&mut self, positions: &[Vector<D>], n_fluid: usize) {
+        self.fluid_grid.rebuild(positions, 0..n_fluid);
+        let (r, fg, wg) = (self.radius, &self.fluid_grid, &self.wall_grid);
+        self.fluid_fluid
+            .build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
+        let n_wall = positions.len() - n_fluid;
+        if n_wall > 0 {
+            self.fluid_wall
+                .build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
+            self.wall_fluid.build(n_wall, |w, out| {
+                fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out)
+            });
+        } else {
+            self.fluid_wall.build(n_fluid, |_, _| {});
+            self.wall_fluid.build(0, |_, _| {});
+        }
+    }
+
+    pub fn fluid_grid(&self) -> &CellGrid<D> {
+        &self.fluid_grid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn brute<const D: usize>(
+        pos: &[Vector<D>],
+        dom: &Domain<D>,
+        i: usize,
+        range: std::ops::Range<usize>,
+        r: f64,
+    ) -> Vec<u32> {
+        let mut v: Vec<u32> = range
+            .filter(|&j| j != i && dom.displacement(&pos[i], &pos[j]).norm() < r)
+            .map(|j| j as u32)
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn check<const D: usize>(pos: Vec<Vector<D>>, n_fluid: usize, dom: Domain<D>, r: f64) {
+        let mut nl = NeighbourLists::new(r, dom, &pos, n_fluid);
+        nl.update(&pos, n_fluid);
+        for i in 0..n_fluid {
+            let mut got = nl.fluid_fluid.row(i).to_vec();
+            got.sort();
+            assert_eq!(got, brute(&pos, &dom, i, 0..n_fluid, r), "fluid-fluid row {i}");
+            let mut got = nl.fluid_wall.row(i).to_vec();
+            got.sort();
+            assert_eq!(got, brute(&pos, &dom, i, n_fluid..pos.len(), r), "fluid-wall row {i}");
+        }
+        for w in 0..pos.len() - n_fluid {
+            let mut got = nl.wall_fluid.row(w).to_vec();
+            got.sort();
+            assert_eq!(got, brute(&pos, &dom, n_fluid + w, 0..n_fluid, r), "wall-fluid row {w}");
+        }
+    }
+
+    fn cloud<const D: usize>(coords: &[f64], snap: bool, cell: f64) -> Vec<Vector<D>> {
+        coords
+            .chunks(D)
+            .filter(|c| c.len() == D)
+            .map(|c| {
+                // snapping puts many particles exactly on cell edges
+                Vector::<D>::from_iterator(
+                    c.iter().map(|&v| if snap { (v / cell).round() * cell } else { v }),
+                )
+            })
+            .collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn matches_brute_force_2d(coords in prop::collection::vec(-1.0f64..1.0, 2..400),
+                                   nf in 1usize..150, snap in any::<bool>()) {
+            let r = 0.23;
+            let pos = cloud::<2>(&coords, snap, r / 2.0);
+            let nf = nf.min(pos.len());
+            check(pos, nf, Domain::open(Vector::<2>::repeat(-1.0)), r);
+        }
+
+        #[test]
+        fn matches_brute_force_3d(coords in prop::collection::vec(-1.0f64..1.0, 3..600),
+                                   nf in 1usize..150, snap in any::<bool>()) {
+            let r = 0.37;
+            let pos = cloud::<3>(&coords, snap, r / 2.0);
+            let nf = nf.min(pos.len());
+            check(pos, nf, Domain::open(Vector::<3>::repeat(-1.0)), r);
+        }
+
+        #[test]
+        fn matches_brute_force_periodic_2d(coords in prop::collection::vec(0.0f64..1.0, 2..400),
+                                            nf in 1usize..150) {
+            let r = 0.3;
+            let pos = cloud::<2>(&coords, false, 1.0);
+            let nf = nf.min(pos.len());
+            let dom = Domain { lo: Vector::<2>::zeros(), length: Vector::<2>::repeat(1.0), periodic: [true, true] };
+            check(pos, nf, dom, r);
+        }
+
+        #[test]
+        fn matches_brute_force_periodic_x_3d(coords in prop::collection::vec(0.0f64..1.0, 3..600),
+                                              nf in 1usize..150) {
+            let r = 0.3;
+            let pos = cloud::<3>(&coords, false, 1.0);
+            let nf = nf.min(pos.len());
+            let dom = Domain { lo: Vector::<3>::zeros(), length: Vector::<3>::new(1.0, 1.0, f64::INFINITY), periodic: [true, true, false] };
+            check(pos, nf, dom, r);
+        }
+    }
+}

@@ -1,0 +1,406 @@
+//! The `Engine` class: one simulation of either dimension.
+
+use super::convert::{scene_err, to_pyerr, vectors};
+use crate::kernel::KernelKind;
+use crate::particles::Vector;
+use crate::scene::SceneConfig;
+use crate::simulation::Simulation;
+use numpy::ndarray::{ArrayView1, ArrayView2};
+use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
+use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::sync::{Arc, Mutex};
+
+enum Inner {
+    D2(Box<Simulation<2>>),
+    D3(Box<Simulation<3>>),
+}
+
+macro_rules! with_sim {
+    ($inner:expr, $s:ident => $body:expr) => {
+        match $inner {
+            Inner::D2($s) => $body,
+            Inner::D3($s) => $body,
+        }
+    };
+}
+
+/// The thread pool the engine steps in. None = rayon's global pool, which
+/// follows RAYON_NUM_THREADS.
+static POOL: Mutex<Option<Arc<rayon::ThreadPool>>> = Mutex::new(None);
+
+fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    let pool = POOL.lock().unwrap().clone();
+    match pool {
+        Some(p) => p.install(f),
+        None => f(),
+    }
+}
+
+/// Set the number of worker threads used by every simulation.
+#[pyfunction]
+pub fn set_num_threads(n: usize) -> PyResult<()> {
+    if n == 0 {
+        return Err(PyValueError::new_err("set_num_threads: n must be >= 1"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| PyValueError::new_err(format!("set_num_threads: {e}")))?;
+    *POOL.lock().unwrap() = Some(Arc::new(pool));
+    Ok(())
+}
+
+/// The number of worker threads currently used.
+#[pyfunction]
+pub fn get_num_threads() -> usize {
+    match POOL.lock().unwrap().as_ref() {
+        Some(p) => p.current_num_threads(),
+        None => rayon::current_num_threads(),
+    }
+}
+
+/// The IIF force law F(R) (paper eq. 16) evaluated at R = r/h.
+#[pyfunction]
+pub fn iif_force_law(r_over_h: f64) -> f64 {
+    crate::surface_tension::force_law(r_over_h)
+}
+
+/// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa).
+#[pyfunction]
+pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64)> {
+    crate::surface_tension::CALIBRATION.iter().map(|&(k, d, r, c)| (k.name(), d, r, c)).collect()
+}
+
+/// The simulation engine (use `dropsph.Simulation`, which wraps it).
+#[pyclass(module = "dropsph._core")]
+pub struct Engine {
+    inner: Inner,
+}
+
+/// Lend `len * width` f64/u8/u64 values at `ptr` to numpy, read-only,
+/// with the engine object as the owner.
+fn view2<'py>(owner: &Bound<'py, Engine>, ptr: *const f64, rows: usize, cols: usize) -> Bound<'py, PyArray2<f64>> {
+    // SAFETY: the buffer belongs to the engine, is never reallocated
+    // (particle storage is sized once), and the array keeps the engine alive
+    // through its base object, so the pointer stays valid as long as the view.
+    let view = unsafe { ArrayView2::from_shape_ptr((rows, cols), ptr) };
+    let arr = unsafe { PyArray2::borrow_from_array(&view, owner.clone().into_any()) };
+    // SAFETY: clearing the WRITEABLE flag of an array we just created.
+    unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
+    arr
+}
+
+fn view1<'py, T: Element>(owner: &Bound<'py, Engine>, data: &[T]) -> Bound<'py, PyArray1<T>> {
+    // SAFETY: as in `view2`.
+    let view = unsafe { ArrayView1::from_shape_ptr(data.len(), data.as_ptr()) };
+    let arr = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
+    unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
+    arr
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build<const D: usize>(
+    dx: f64,
+    smoothing_ratio: f64,
+    kernel: KernelKind,
+    rest_density: f64,
+    fluid_positions: &PyReadonlyArray2<'_, f64>,
+    fluid_velocities: &PyReadonlyArray2<'_, f64>,
+    fluid_densities: &PyReadonlyArray1<'_, f64>,
+    fluid_masses: &PyReadonlyArray1<'_, f64>,
+    wall_positions: &PyReadonlyArray2<'_, f64>,
+    domain: Option<(Vec<f64>, Vec<f64>)>,
+    periodic: Vec<bool>,
+    phys: crate::scene::PhysicsConfig,
+) -> PyResult<SceneConfig<D>> {
+    let domain = match domain {
+        None => None,
+        Some((lo, hi)) => {
+            if lo.len() != D || hi.len() != D {
+                return Err(scene_err("domain", format!("lo and hi need {D} components")));
+            }
+            Some((Vector::<D>::from_column_slice(&lo), Vector::<D>::from_column_slice(&hi)))
+        }
+    };
+    if periodic.len() != D {
+        return Err(scene_err("periodic", format!("needs {D} flags, got {}", periodic.len())));
+    }
+    let mut per = [false; D];
+    per.copy_from_slice(&periodic);
+    Ok(SceneConfig {
+        dx,
+        smoothing_ratio,
+        kernel,
+        rest_density,
+        fluid_positions: vectors::<D>("fluid_positions", fluid_positions)?,
+        fluid_velocities: vectors::<D>("fluid_velocities", fluid_velocities)?,
+        fluid_densities: fluid_densities.as_array().to_vec(),
+        fluid_masses: fluid_masses.as_array().to_vec(),
+        wall_positions: vectors::<D>("wall_positions", wall_positions)?,
+        domain,
+        periodic: per,
+        physics: phys,
+    })
+}
+
+#[pymethods]
+impl Engine {
+    #[new]
+    #[pyo3(signature = (*, dim, dx, smoothing_ratio, kernel, rest_density, fluid_positions, fluid_velocities,
+                        fluid_densities, fluid_masses, wall_positions, physics, domain=None, periodic=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        dim: usize,
+        dx: f64,
+        smoothing_ratio: f64,
+        kernel: &str,
+        rest_density: f64,
+        fluid_positions: PyReadonlyArray2<'_, f64>,
+        fluid_velocities: PyReadonlyArray2<'_, f64>,
+        fluid_densities: PyReadonlyArray1<'_, f64>,
+        fluid_masses: PyReadonlyArray1<'_, f64>,
+        wall_positions: PyReadonlyArray2<'_, f64>,
+        physics: &Bound<'_, PyDict>,
+        domain: Option<(Vec<f64>, Vec<f64>)>,
+        periodic: Option<Vec<bool>>,
+    ) -> PyResult<Self> {
+        let kind = KernelKind::parse(kernel)
+            .ok_or_else(|| scene_err("kernel", format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'")))?;
+        let phys = super::convert::physics(physics)?;
+        let periodic = periodic.unwrap_or_else(|| vec![false; dim]);
+        let inner = match dim {
+            2 => {
+                let sc = build::<2>(dx, smoothing_ratio, kind, rest_density, &fluid_positions, &fluid_velocities,
+                    &fluid_densities, &fluid_masses, &wall_positions, domain, periodic, phys)?;
+                Inner::D2(Box::new(py.detach(|| in_pool(|| Simulation::new(sc))).map_err(|e| to_pyerr(py, e))?))
+            }
+            3 => {
+                let sc = build::<3>(dx, smoothing_ratio, kind, rest_density, &fluid_positions, &fluid_velocities,
+                    &fluid_densities, &fluid_masses, &wall_positions, domain, periodic, phys)?;
+                Inner::D3(Box::new(py.detach(|| in_pool(|| Simulation::new(sc))).map_err(|e| to_pyerr(py, e))?))
+            }
+            _ => return Err(scene_err("dim", format!("must be 2 or 3, got {dim}"))),
+        };
+        let _ = physics;
+        Ok(Self { inner })
+    }
+
+    /// Advance n steps, releasing the GIL; Ctrl-C is honoured between steps.
+    #[pyo3(signature = (n=1))]
+    fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        for _ in 0..n {
+            let r = py.detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.step())));
+            r.map_err(|e| to_pyerr(py, e))?;
+            py.check_signals()?;
+        }
+        Ok(())
+    }
+
+    /// Step until time >= t_end or max_steps steps; returns steps taken.
+    /// Returns after `chunk` steps at most so the caller can update a
+    /// progress bar (call again to continue).
+    #[pyo3(signature = (t_end, max_steps=u64::MAX))]
+    fn run_until(&mut self, py: Python<'_>, t_end: f64, max_steps: u64) -> PyResult<u64> {
+        if !t_end.is_finite() {
+            return Err(scene_err("t_end", "must be finite"));
+        }
+        let mut done = 0;
+        while done < max_steps {
+            let chunk = (max_steps - done).min(16);
+            let n = py
+                .detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.run_until(t_end, chunk))))
+                .map_err(|e| to_pyerr(py, e))?;
+            done += n;
+            py.check_signals()?;
+            if n < chunk {
+                break;
+            }
+        }
+        Ok(done)
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        with_sim!(&self.inner, s => s.time())
+    }
+    #[getter]
+    fn dt(&self) -> f64 {
+        with_sim!(&self.inner, s => s.dt)
+    }
+    #[getter]
+    fn dt_criterion(&self) -> &'static str {
+        with_sim!(&self.inner, s => s.last_step.criterion.name())
+    }
+    #[getter]
+    fn steps(&self) -> u64 {
+        with_sim!(&self.inner, s => s.steps())
+    }
+    #[getter]
+    fn dim(&self) -> usize {
+        match self.inner {
+            Inner::D2(_) => 2,
+            Inner::D3(_) => 3,
+        }
+    }
+    #[getter]
+    fn n_particles(&self) -> usize {
+        with_sim!(&self.inner, s => s.ctx.particles.len())
+    }
+    #[getter]
+    fn n_fluid(&self) -> usize {
+        with_sim!(&self.inner, s => s.ctx.particles.n_fluid)
+    }
+    #[getter]
+    fn sound_speed(&self) -> f64 {
+        with_sim!(&self.inner, s => s.ctx.eos.sound_speed)
+    }
+    #[getter]
+    fn smoothing_length(&self) -> f64 {
+        with_sim!(&self.inner, s => s.ctx.kernel.h)
+    }
+    /// (s_ff, s_fw): the IIF pair strengths chosen from sigma and the angle.
+    #[getter]
+    fn iif_strengths(&self) -> (f64, f64) {
+        with_sim!(&self.inner, s => (s.ctx.params.s_ff, s.ctx.params.s_fw))
+    }
+
+    #[getter]
+    fn positions<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
+        let e = slf.borrow();
+        let (ptr, n, d) = with_sim!(&e.inner, s => {
+            let p = &s.ctx.particles.positions;
+            (p.as_ptr() as *const f64, p.len(), s.ctx.particles.positions.first().map_or(0, |v| v.len()))
+        });
+        drop(e);
+        view2(slf, ptr, n, d)
+    }
+    #[getter]
+    fn velocities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
+        let e = slf.borrow();
+        let (ptr, n, d) = with_sim!(&e.inner, s => {
+            let p = &s.ctx.particles.velocities;
+            (p.as_ptr() as *const f64, p.len(), p.first().map_or(0, |v| v.len()))
+        });
+        drop(e);
+        view2(slf, ptr, n, d)
+    }
+    #[getter]
+    fn densities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.densities.as_ptr(), s.ctx.particles.densities.len()));
+        drop(e);
+        // SAFETY: see view2; the slice is rebuilt from the engine's own buffer.
+        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    #[getter]
+    fn pressures<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.pressures.as_ptr(), s.ctx.particles.pressures.len()));
+        drop(e);
+        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    #[getter]
+    fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.masses.as_ptr(), s.ctx.particles.masses.len()));
+        drop(e);
+        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    #[getter]
+    fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
+        drop(e);
+        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    #[getter]
+    fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
+        drop(e);
+        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    /// Specific internal energy view, or None when the energy equation is off.
+    #[getter]
+    fn energies<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.energies.as_ptr(), s.ctx.particles.energies.len()));
+        drop(e);
+        if n == 0 {
+            return None;
+        }
+        Some(view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+    }
+
+    /// Replace the fluid velocities (shape (n_fluid, dim), finite).
+    fn set_velocities(&mut self, v: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let nf = self.n_fluid();
+        let shape = v.shape().to_vec();
+        let dim = self.dim();
+        if shape != [nf, dim] {
+            return Err(scene_err("velocities", format!("must have shape ({nf}, {dim}), got {shape:?}")));
+        }
+        let a = v.as_array();
+        if let Some(i) = a.rows().into_iter().position(|r| !r.iter().all(|c| c.is_finite())) {
+            return Err(scene_err("velocities", format!("row {i} is not finite")));
+        }
+        match &mut self.inner {
+            Inner::D2(s) => s.set_fluid_velocities(&vectors::<2>("velocities", &v)?),
+            Inner::D3(s) => s.set_fluid_velocities(&vectors::<3>("velocities", &v)?),
+        }
+        Ok(())
+    }
+
+    /// {pass_name: (seconds, calls)}
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_sim!(&self.inner, s => {
+            for (name, t) in s.pipeline.timings() {
+                d.set_item(*name, (t.seconds, t.calls))?;
+            }
+        });
+        Ok(d)
+    }
+
+    fn reset_timings(&mut self) {
+        with_sim!(&mut self.inner, s => s.pipeline.reset_timings())
+    }
+
+    /// [(pass_name, [effects...]), ...] in execution order.
+    fn passes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let v: Vec<(&str, Vec<&str>)> = with_sim!(&self.inner, s => s.pipeline.describe());
+        PyList::new(py, v)
+    }
+
+    /// Counters and current diagnostics.
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_sim!(&self.inner, s => {
+            let c = s.ctx.counters.snapshot();
+            d.set_item("coincident_pairs", c[0])?;
+            d.set_item("gradient_correction_blended", c[1])?;
+            d.set_item("gradient_correction_blended_total", c[2])?;
+            d.set_item("eos_clamps", c[3])?;
+            d.set_item("dt_criterion", s.last_step.criterion.name())?;
+            d.set_item("dt_acoustic", s.last_step.acoustic)?;
+            d.set_item("fluid_fluid_pairs", s.ctx.neighbours.fluid_fluid.total())?;
+            d.set_item("fluid_wall_pairs", s.ctx.neighbours.fluid_wall.total())?;
+        });
+        Ok(d)
+    }
+
+    fn kinetic_energy(&self) -> f64 {
+        with_sim!(&self.inner, s => s.kinetic_energy())
+    }
+    fn total_energy(&self) -> f64 {
+        with_sim!(&self.inner, s => s.total_energy())
+    }
+    fn surface_energy(&self) -> f64 {
+        with_sim!(&self.inner, s => s.surface_energy())
+    }
+}
+

@@ -1,0 +1,187 @@
+//! Pair fluxes: the acoustic Riemann solver of the paper (eqs. 3-4,
+//! PHYSICS.md sections 4 and 5.1) and the classical WCSPH central flux
+//! (section 5.4).
+//!
+//! The flux is a type parameter of the fluid-rates pass: the pair loop is
+//! written once and the compiler produces one specialised loop per flux, so
+//! choosing "classic" carries no Riemann code and vice versa.
+
+use crate::particles::Vector;
+
+/// The state of one side of a pair, as seen by the flux.
+#[derive(Clone, Copy, Debug)]
+pub struct SideState<const D: usize> {
+    pub v: Vector<D>,
+    pub rho: f64,
+    pub p: f64,
+    pub c: f64,
+}
+
+/// What a pair contributes to the rates of particle i.
+#[derive(Clone, Copy, Debug)]
+pub struct PairFlux<const D: usize> {
+    /// Continuity: d rho_i/dt += m_j * cont . grad~W
+    pub cont: Vector<D>,
+    /// Momentum: d v_i/dt -= m_j * press * grad_bar W (without Pi_ij)
+    pub press: f64,
+    /// Energy: d e_i/dt += m_j * (press + Pi) * work . grad_bar W
+    pub work: Vector<D>,
+    /// Velocity difference used by XSPH, (v* - v_i) for Riemann and
+    /// (v_j - v_i)/2 for the classical form, so both enter as 2 eps sum V_j (.) W.
+    pub xsph: Vector<D>,
+}
+
+/// A numerical flux between particle i (left) and j (right).
+pub trait Flux<const D: usize>: Copy + Send + Sync {
+    const NAME: &'static str;
+    /// `e_ij` is the unit vector from j to i.
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>) -> PairFlux<D>;
+    /// The velocity a fixed wall particle presents to fluid particle i.
+    fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D>;
+}
+
+/// Classical WCSPH: continuity sum m_j v_ij . grad W and the symmetric
+/// pressure term p_i/rho_i^2 + p_j/rho_j^2.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ClassicFlux;
+
+impl<const D: usize> Flux<D> for ClassicFlux {
+    const NAME: &'static str = "classic";
+    #[inline(always)]
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>) -> PairFlux<D> {
+        let v_ij = i.v - j.v;
+        PairFlux {
+            cont: v_ij,
+            press: i.p / (i.rho * i.rho) + j.p / (j.rho * j.rho),
+            work: v_ij * 0.5,
+            xsph: v_ij * -0.5,
+        }
+    }
+    #[inline(always)]
+    fn wall_side_velocity(&self, _v_i: &Vector<D>) -> Vector<D> {
+        // the wall's own velocity (fixed walls: zero)
+        Vector::<D>::zeros()
+    }
+}
+
+/// The star state of the linearised acoustic Riemann problem (section 4).
+#[derive(Clone, Copy, Debug)]
+pub struct StarState<const D: usize> {
+    pub u_star: f64,
+    pub p_star: f64,
+    pub v_star: Vector<D>,
+}
+
+/// Solve the acoustic Riemann problem along e_hat = -e_ij (from i to j).
+/// `phi` multiplies the dissipative part of P*: 1 is the full solver; the
+/// low-dissipation limiter passes a value in [0, 1].
+#[inline(always)]
+pub fn star_state<const D: usize>(
+    i: &SideState<D>,
+    j: &SideState<D>,
+    e_ij: &Vector<D>,
+    eta: Option<f64>,
+) -> StarState<D> {
+    let e_hat = -e_ij;
+    let (zi, zj) = (i.rho * i.c, j.rho * j.c);
+    let inv_z = 1.0 / (zi + zj);
+    let u_l = i.v.dot(&e_hat);
+    let u_r = j.v.dot(&e_hat);
+    let u_star = (zi * u_l + zj * u_r + (i.p - j.p)) * inv_z;
+    let phi = match eta {
+        None => 1.0,
+        // ZHA 2017: dissipation only in compression (U_L > U_R)
+        Some(eta) => (eta * (u_l - u_r).max(0.0) / (0.5 * (i.c + j.c))).min(1.0),
+    };
+    let p_star = (zj * i.p + zi * j.p) * inv_z + phi * zi * zj * (u_l - u_r) * inv_z;
+    let v_bar = (i.v * zi + j.v * zj) * inv_z;
+    let v_star = v_bar + e_hat * ((i.p - j.p) * inv_z);
+    StarState { u_star, p_star, v_star }
+}
+
+/// Riemann-SPH flux (eqs. 5.1-5.4), full (`eta = None`) or limited.
+#[derive(Clone, Copy, Debug)]
+pub struct RiemannFlux {
+    pub eta: Option<f64>,
+}
+
+impl<const D: usize> Flux<D> for RiemannFlux {
+    const NAME: &'static str = "riemann";
+    #[inline(always)]
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>) -> PairFlux<D> {
+        let s = star_state(i, j, e_ij, self.eta);
+        let dv = i.v - s.v_star;
+        PairFlux { cont: dv * 2.0, press: 2.0 * s.p_star / (i.rho * j.rho), work: dv, xsph: -dv }
+    }
+    #[inline(always)]
+    fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D> {
+        // mirrored state v_R = 2 v_w - v_i with v_w = 0 (PHYSICS.md 8)
+        -v_i
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    type V = Vector<2>;
+
+    fn st(v: V, rho: f64, p: f64, c: f64) -> SideState<2> {
+        SideState { v, rho, p, c }
+    }
+
+    #[test]
+    fn equal_states_give_the_state_itself() {
+        let a = st(V::new(0.3, -0.2), 1000.0, 250.0, 20.0);
+        let e = V::new(0.6, 0.8);
+        for eta in [None, Some(3.0)] {
+            let s = star_state(&a, &a, &e, eta);
+            assert!((s.u_star - a.v.dot(&-e)).abs() < 1e-14);
+            assert!((s.p_star - a.p).abs() < 1e-10);
+            assert!((s.v_star - a.v).norm() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn swapping_sides_leaves_the_star_state_unchanged() {
+        let a = st(V::new(0.3, -0.2), 1000.0, 250.0, 20.0);
+        let b = st(V::new(-0.1, 0.5), 1010.0, 900.0, 21.0);
+        let e = V::new(0.6, 0.8);
+        for eta in [None, Some(3.0)] {
+            let s1 = star_state(&a, &b, &e, eta);
+            let s2 = star_state(&b, &a, &-e, eta);
+            // U* is a component along e_hat, which flips: its sign flips.
+            assert!((s1.u_star + s2.u_star).abs() < 1e-13);
+            assert!((s1.p_star - s2.p_star).abs() < 1e-9);
+            assert!((s1.v_star - s2.v_star).norm() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn equal_pressure_and_impedance_give_mean_velocity() {
+        let a = st(V::new(1.0, 0.0), 1000.0, 50.0, 20.0);
+        let b = st(V::new(-0.5, 0.2), 1000.0, 50.0, 20.0);
+        let e = V::new(-1.0, 0.0);
+        let s = star_state(&a, &b, &e, None);
+        let e_hat = -e;
+        assert!((s.u_star - 0.5 * (a.v + b.v).dot(&e_hat)).abs() < 1e-14);
+        assert!((s.v_star - 0.5 * (a.v + b.v)).norm() < 1e-14);
+    }
+
+    #[test]
+    fn limiter_vanishes_in_expansion_and_is_one_in_strong_compression() {
+        // i at x=0, j at x=1: e_hat = +x. Expansion: U_L < U_R.
+        let e = V::new(-1.0, 0.0);
+        let i = st(V::new(-0.1, 0.0), 1000.0, 0.0, 20.0);
+        let j = st(V::new(0.1, 0.0), 1000.0, 0.0, 20.0);
+        let s = star_state(&i, &j, &e, Some(3.0));
+        assert_eq!(s.p_star, 0.0);
+        let full = star_state(&i, &j, &e, None);
+        assert!(full.p_star < 0.0, "full solver is dissipative in expansion too");
+        // compression: U_L - U_R = 20 m/s = c, eta*1 > 1 => phi = 1
+        let i = st(V::new(10.0, 0.0), 1000.0, 0.0, 20.0);
+        let j = st(V::new(-10.0, 0.0), 1000.0, 0.0, 20.0);
+        let lim = star_state(&i, &j, &e, Some(3.0));
+        let full = star_state(&i, &j, &e, None);
+        assert!((lim.p_star - full.p_star).abs() < 1e-9 && lim.p_star > 0.0);
+    }
+}

@@ -1,0 +1,366 @@
+//! Scene description and validation: particles, kernel, physics switches.
+//!
+//! Everything is checked here, before the first step, and each error names
+//! the field at fault (and the first offending particle). `build` then turns
+//! the switches into the pass pipeline: only what the scene asks for is in
+//! it (PHYSICS.md section 13 gives the defaults the Python layer fills in).
+
+use crate::error::SimError;
+use crate::kernel::KernelKind;
+use crate::neighbours::{CellGrid, Domain};
+use crate::particles::Vector;
+use crate::pipeline::WallSlip;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    Classic,
+    Riemann,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IntegratorKind {
+    /// Explicit midpoint predictor-corrector, two evaluations per step.
+    Midpoint,
+}
+
+/// The physics switches and numbers of a scene. Units SI.
+#[derive(Clone, Debug)]
+pub struct PhysicsConfig {
+    pub formulation: Formulation,
+    pub riemann_limiter: bool,
+    pub limiter_eta: f64,
+    /// Monaghan alpha and beta (0 = off).
+    pub artificial_viscosity: f64,
+    pub artificial_viscosity_beta: f64,
+    /// Dynamic viscosity mu in Pa s; None = off.
+    pub viscosity: Option<f64>,
+    pub wall_slip: WallSlip,
+    /// Shepard re-initialisation every N steps; 0 = off.
+    pub shepard_every: u64,
+    pub gradient_correction: bool,
+    pub energy: bool,
+    /// XSPH epsilon; 0 = off.
+    pub xsph: f64,
+    /// Gravity vector (length = dim). All zero = no gravity pass.
+    pub gravity: Vec<f64>,
+    /// c0 in m/s; None = chosen from the scene (PHYSICS.md 3).
+    pub sound_speed: Option<f64>,
+    pub cfl: f64,
+    /// sigma in N/m; None = no surface tension pass.
+    pub surface_tension: Option<f64>,
+    /// Equilibrium contact angle in degrees.
+    pub contact_angle: f64,
+    /// Expected peak speed, used only by the automatic sound speed.
+    pub reference_speed: Option<f64>,
+    /// Added to every pressure (Taylor-Green only).
+    pub background_pressure: f64,
+    pub integrator: IntegratorKind,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        Self {
+            formulation: Formulation::Riemann,
+            riemann_limiter: true,
+            limiter_eta: 3.0,
+            artificial_viscosity: 0.0,
+            artificial_viscosity_beta: 0.0,
+            viscosity: None,
+            wall_slip: WallSlip::NoSlip,
+            shepard_every: 0,
+            gradient_correction: false,
+            energy: false,
+            xsph: 0.0,
+            gravity: vec![],
+            sound_speed: None,
+            cfl: 0.25,
+            surface_tension: None,
+            contact_angle: 90.0,
+            reference_speed: None,
+            background_pressure: 0.0,
+            integrator: IntegratorKind::Midpoint,
+        }
+    }
+}
+
+/// A complete scene in dimension D.
+#[derive(Clone, Debug)]
+pub struct SceneConfig<const D: usize> {
+    pub dx: f64,
+    /// h / dx.
+    pub smoothing_ratio: f64,
+    pub kernel: KernelKind,
+    pub rest_density: f64,
+    pub fluid_positions: Vec<Vector<D>>,
+    pub fluid_velocities: Vec<Vector<D>>,
+    pub fluid_densities: Vec<f64>,
+    pub fluid_masses: Vec<f64>,
+    pub wall_positions: Vec<Vector<D>>,
+    /// Optional box [lo, hi]; required on periodic axes.
+    pub domain: Option<(Vector<D>, Vector<D>)>,
+    pub periodic: [bool; D],
+    pub physics: PhysicsConfig,
+}
+
+impl<const D: usize> SceneConfig<D> {
+    pub fn h(&self) -> f64 {
+        self.smoothing_ratio * self.dx
+    }
+
+    /// Wall layers needed by the kernel support: ceil(2h/dx).
+    pub fn required_wall_layers(&self) -> usize {
+        (2.0 * self.smoothing_ratio - 1e-9).ceil() as usize
+    }
+
+    pub fn gravity(&self) -> Vector<D> {
+        let g = &self.physics.gravity;
+        Vector::<D>::from_iterator((0..D).map(|a| g.get(a).copied().unwrap_or(0.0)))
+    }
+
+    pub fn domain_geometry(&self) -> Domain<D> {
+        match self.domain {
+            Some((lo, hi)) => Domain { lo, length: hi - lo, periodic: self.periodic },
+            None => {
+                let mut lo = Vector::<D>::repeat(f64::INFINITY);
+                for x in self.fluid_positions.iter().chain(self.wall_positions.iter()) {
+                    lo = lo.inf(x);
+                }
+                Domain::open(lo - Vector::<D>::repeat(self.h()))
+            }
+        }
+    }
+
+    /// The automatic sound speed of PHYSICS.md 3 with delta = 0.01.
+    pub fn sound_speed(&self) -> Result<f64, SimError> {
+        if let Some(c) = self.physics.sound_speed {
+            return Ok(c);
+        }
+        let delta = 0.01;
+        let g = self.gravity().norm();
+        let v_max = self.fluid_velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let mut u = v_max.max(self.physics.reference_speed.unwrap_or(0.0));
+        let mut c = 0.0f64;
+        if g > 0.0 {
+            let gdir = self.gravity() / g;
+            let heights = self.fluid_positions.iter().map(|x| -x.dot(&gdir));
+            let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+            let depth = (hi - lo).max(self.dx);
+            u = u.max((2.0 * g * depth).sqrt());
+            c = c.max((g * depth / delta).sqrt());
+        }
+        c = c.max(10.0 * u);
+        if let Some(sigma) = self.physics.surface_tension {
+            let h = self.h();
+            let p_iif = if D == 2 { 3.3 * sigma / h } else { 1.62 * sigma / h };
+            c = c.max((p_iif / (self.rest_density * delta)).sqrt());
+            c = c.max((sigma / (self.rest_density * 2.0 * h * delta)).sqrt());
+        }
+        if c > 0.0 && c.is_finite() {
+            Ok(c)
+        } else {
+            Err(SimError::scene(
+                "sound_speed",
+                "cannot be chosen automatically: the scene has no gravity, motion or surface \
+                 tension; set Physics(sound_speed=...) in m/s",
+            ))
+        }
+    }
+
+    /// Check every field; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), SimError> {
+        fn e(field: &str, message: impl Into<String>) -> SimError {
+            SimError::scene(field, message)
+        }
+        let finite_pos = |x: f64| x.is_finite() && x > 0.0;
+        if !finite_pos(self.dx) {
+            return Err(e("dx", format!("must be a positive finite length in m, got {}", self.dx)));
+        }
+        if !(self.smoothing_ratio.is_finite() && self.smoothing_ratio >= 0.9 && self.smoothing_ratio <= 3.0) {
+            return Err(e(
+                "smoothing_ratio",
+                format!("h/dx must lie in [0.9, 3.0] (1.2-1.5 recommended), got {}", self.smoothing_ratio),
+            ));
+        }
+        if !finite_pos(self.rest_density) {
+            return Err(e("rest_density", format!("must be positive and finite, got {}", self.rest_density)));
+        }
+        let nf = self.fluid_positions.len();
+        if nf == 0 {
+            return Err(e("fluid_positions", "the scene has no fluid particles"));
+        }
+        if nf + self.wall_positions.len() >= u32::MAX as usize {
+            return Err(e("fluid_positions", "too many particles (limit 2^32 - 1)"));
+        }
+        for (name, len) in [
+            ("fluid_velocities", self.fluid_velocities.len()),
+            ("fluid_densities", self.fluid_densities.len()),
+            ("fluid_masses", self.fluid_masses.len()),
+        ] {
+            if len != nf {
+                return Err(e(name, format!("has {len} rows but there are {nf} fluid particles")));
+            }
+        }
+        let bad_vec = |v: &[Vector<D>]| v.iter().position(|x| !x.iter().all(|c| c.is_finite()));
+        if let Some(i) = bad_vec(&self.fluid_positions) {
+            return Err(e("fluid_positions", format!("particle {i} is not finite: {:?}", self.fluid_positions[i].as_slice())));
+        }
+        if let Some(i) = bad_vec(&self.fluid_velocities) {
+            return Err(e("fluid_velocities", format!("particle {i} is not finite")));
+        }
+        if let Some(i) = bad_vec(&self.wall_positions) {
+            return Err(e("wall_positions", format!("wall particle {i} is not finite")));
+        }
+        if let Some(i) = self.fluid_densities.iter().position(|&r| !finite_pos(r)) {
+            return Err(e("fluid_densities", format!("particle {i} has density {} (must be > 0)", self.fluid_densities[i])));
+        }
+        if let Some(i) = self.fluid_masses.iter().position(|&m| !finite_pos(m)) {
+            return Err(e("fluid_masses", format!("particle {i} has mass {} (must be > 0)", self.fluid_masses[i])));
+        }
+        self.validate_physics()?;
+        self.validate_domain()?;
+        self.validate_walls()?;
+        self.sound_speed()?;
+        Ok(())
+    }
+
+    fn validate_physics(&self) -> Result<(), SimError> {
+        fn e(field: &str, message: impl Into<String>) -> SimError {
+            SimError::scene(field, message)
+        }
+        let ph = &self.physics;
+        if !(ph.cfl.is_finite() && ph.cfl > 0.0 && ph.cfl <= 1.0) {
+            return Err(e("cfl", format!("must lie in (0, 1], got {}", ph.cfl)));
+        }
+        if let Some(c) = ph.sound_speed {
+            if !(c.is_finite() && c > 0.0) {
+                return Err(e("sound_speed", format!("must be positive in m/s, got {c}")));
+            }
+        }
+        if let Some(mu) = ph.viscosity {
+            if !(mu.is_finite() && mu >= 0.0) {
+                return Err(e("viscosity", format!("dynamic viscosity must be >= 0 Pa s, got {mu}")));
+            }
+        }
+        for (name, v) in [
+            ("artificial_viscosity", ph.artificial_viscosity),
+            ("artificial_viscosity_beta", ph.artificial_viscosity_beta),
+            ("limiter_eta", ph.limiter_eta),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(e(name, format!("must be >= 0, got {v}")));
+            }
+        }
+        if !(ph.xsph.is_finite() && (0.0..=1.0).contains(&ph.xsph)) {
+            return Err(e("xsph", format!("epsilon must lie in [0, 1], got {}", ph.xsph)));
+        }
+        if ph.gravity.len() != D || !ph.gravity.iter().all(|g| g.is_finite()) {
+            return Err(e("gravity", format!("must be {D} finite components, got {:?}", ph.gravity)));
+        }
+        if let Some(s) = ph.surface_tension {
+            if !(s.is_finite() && s >= 0.0) {
+                return Err(e("surface_tension", format!("sigma must be >= 0 N/m, got {s}")));
+            }
+        }
+        if !(ph.contact_angle.is_finite() && ph.contact_angle > 0.0 && ph.contact_angle < 180.0) {
+            return Err(e("contact_angle", format!("must lie in (0, 180) degrees, got {}", ph.contact_angle)));
+        }
+        if !ph.background_pressure.is_finite() {
+            return Err(e("background_pressure", "must be finite"));
+        }
+        if let Some(u) = ph.reference_speed {
+            if !(u.is_finite() && u >= 0.0) {
+                return Err(e("reference_speed", format!("must be >= 0 m/s, got {u}")));
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_domain(&self) -> Result<(), SimError> {
+        fn e(field: &str, message: impl Into<String>) -> SimError {
+            SimError::scene(field, message)
+        }
+        if self.periodic.iter().any(|&p| p) && self.domain.is_none() {
+            return Err(e("periodic", "periodic axes need a domain box"));
+        }
+        if let Some((lo, hi)) = self.domain {
+            for a in 0..D {
+                if !(lo[a].is_finite() && hi[a].is_finite() && hi[a] > lo[a]) {
+                    return Err(e("domain", format!("axis {a}: need finite lo < hi, got [{}, {}]", lo[a], hi[a])));
+                }
+                if self.periodic[a] && hi[a] - lo[a] < 3.0 * 2.0 * self.h() {
+                    return Err(e("periodic", format!("axis {a}: the periodic length must be at least 3 kernel supports (6h)")));
+                }
+            }
+            let inside = |x: &Vector<D>| (0..D).all(|a| x[a] >= lo[a] && x[a] <= hi[a]);
+            if let Some(i) = self.fluid_positions.iter().position(|x| !inside(x)) {
+                return Err(e("fluid_positions", format!("particle {i} at {:?} is outside the domain", self.fluid_positions[i].as_slice())));
+            }
+            if let Some(i) = self.wall_positions.iter().position(|x| !inside(x)) {
+                return Err(e("wall_positions", format!("wall particle {i} is outside the domain")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Fluid must not start inside a wall, and a wall must be at least
+    /// ceil(2h/dx) layers thick wherever it has a surface.
+    fn validate_walls(&self) -> Result<(), SimError> {
+        if self.wall_positions.is_empty() {
+            return Ok(());
+        }
+        let dx = self.dx;
+        let dom = self.domain_geometry();
+        let mut all = self.wall_positions.clone();
+        let nw = all.len();
+        all.extend_from_slice(&self.fluid_positions);
+        // fluid closer than dx/2 to a wall particle lies inside the wall
+        let mut grid = CellGrid::new(dx, dom);
+        grid.rebuild(&all, 0..nw);
+        let mut out = Vec::new();
+        for (i, x) in self.fluid_positions.iter().enumerate() {
+            out.clear();
+            grid.query(&all, x, 0.5 * dx * (1.0 - 1e-9), u32::MAX, &mut out);
+            if !out.is_empty() {
+                return Err(SimError::scene(
+                    "fluid_positions",
+                    format!("fluid particle {i} at {:?} lies inside a wall (closer than dx/2 to wall particle {})", x.as_slice(), out[0]),
+                ));
+            }
+        }
+        // thickness along each lattice axis, from every exposed wall face
+        let need = self.required_wall_layers();
+        let has_wall_at = |p: &Vector<D>, out: &mut Vec<u32>| {
+            out.clear();
+            grid.query(&all, p, 0.3 * dx, u32::MAX, out);
+            !out.is_empty()
+        };
+        for w in 0..nw {
+            let xw = all[w];
+            for a in 0..D {
+                for sign in [1.0, -1.0] {
+                    let mut step = Vector::<D>::zeros();
+                    step[a] = sign * dx;
+                    if has_wall_at(&(xw + step), &mut out) {
+                        continue;
+                    }
+                    // exposed face: count layers inwards
+                    let mut layers = 1;
+                    while layers < need && has_wall_at(&(xw - step * layers as f64), &mut out) {
+                        layers += 1;
+                    }
+                    if layers < need {
+                        return Err(SimError::scene(
+                            "wall_positions",
+                            format!(
+                                "the wall is only {layers} layer(s) thick at wall particle {w} (axis {a}); \
+                                 the kernel support 2h = {:.3} dx needs at least {need} layers",
+                                2.0 * self.smoothing_ratio
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,356 @@
+//! A running simulation: the context, the pass pipeline built from the
+//! scene, and the stepping loop with its guards and roll-back.
+
+use crate::corrections::{GradientCorrectionPass, ShepardPass};
+use crate::diagnostics::{Counters, FieldCheck};
+use crate::equations::{FluidRatesPass, GravityPass};
+use crate::error::SimError;
+use crate::eos::Tait;
+use crate::integrator::{stable_time_step, StepStart, TimeStep};
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourLists;
+use crate::particles::{Particles, Vector, FLUID, WALL};
+use crate::pipeline::{Context, Matrix, Params, Pass, Pipeline, Rates, WallSlip};
+use crate::riemann::{ClassicFlux, Flux, RiemannFlux};
+use crate::scene::{Formulation, SceneConfig};
+use crate::surface_tension::{calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass};
+use crate::walls::WallStatePass;
+use crate::xsph::XsphPass;
+
+/// Neighbour search as a pass (first in every evaluation).
+struct NeighbourPass;
+
+impl<const D: usize> Pass<D> for NeighbourPass {
+    fn name(&self) -> &'static str {
+        "neighbours"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["neighbour_search"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
+        let nf = ctx.particles.n_fluid;
+        ctx.neighbours.update(&ctx.particles.positions, nf);
+        Ok(())
+    }
+}
+
+/// Pick the monomorphised fluid-rates loop for the switches.
+fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
+    flux: F,
+    visc: bool,
+    energy: bool,
+    kgc: bool,
+) -> Box<dyn Pass<D>> {
+    match (visc, energy, kgc) {
+        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux }),
+        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux }),
+        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux }),
+        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux }),
+        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux }),
+        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux }),
+        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux }),
+        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux }),
+    }
+}
+
+pub struct Simulation<const D: usize> {
+    pub ctx: Context<D>,
+    pub pipeline: Pipeline<D>,
+    pub scene: SceneConfig<D>,
+    start: StepStart<D>,
+    pub dt: f64,
+    pub last_step: TimeStep,
+    /// Acoustic dt at t = 0, the reference of the collapse guard.
+    pub dt0_acoustic: f64,
+}
+
+impl<const D: usize> Simulation<D> {
+    pub fn new(scene: SceneConfig<D>) -> Result<Self, SimError> {
+        scene.validate()?;
+        let ph = &scene.physics;
+        let dx = scene.dx;
+        let h = scene.h();
+        let kernel = Kernel::new(scene.kernel, h, D);
+        let c0 = scene.sound_speed()?;
+        let eos = Tait::new(scene.rest_density, c0, ph.background_pressure);
+        let nf = scene.fluid_positions.len();
+        let nw = scene.wall_positions.len();
+        let n = nf + nw;
+
+        let mut positions = scene.fluid_positions.clone();
+        positions.extend_from_slice(&scene.wall_positions);
+        let mut velocities = scene.fluid_velocities.clone();
+        velocities.resize(n, Vector::<D>::zeros());
+        let mut densities = scene.fluid_densities.clone();
+        densities.resize(n, scene.rest_density);
+        let mut masses = scene.fluid_masses.clone();
+        masses.resize(n, scene.rest_density * dx.powi(D as i32));
+        let pressures: Vec<f64> = densities.iter().map(|&r| eos.pressure(r)).collect();
+        let mut kinds = vec![FLUID; nf];
+        kinds.resize(n, WALL);
+        let particles = Particles {
+            n_fluid: nf,
+            positions,
+            velocities,
+            densities,
+            pressures,
+            masses,
+            kinds,
+            ids: (0..n as u64).collect(),
+            energies: if ph.energy { vec![0.0; n] } else { vec![] },
+        };
+
+        let gravity = scene.gravity();
+        let visc = ph.viscosity.is_some_and(|m| m > 0.0);
+        let has_walls = nw > 0;
+        let (s_ff, s_fw, sigma) = match ph.surface_tension {
+            Some(sigma) if sigma > 0.0 => {
+                let s0 = mean_field_strength(sigma, dx, h, D);
+                let s_ff = s0 * calibration_factor(scene.kernel, D, scene.smoothing_ratio);
+                (s_ff, s_ff * wall_ratio_for_angle(ph.contact_angle), sigma)
+            }
+            _ => (0.0, 0.0, 0.0),
+        };
+        let params = Params {
+            dx,
+            gravity,
+            viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
+            wall_slip: ph.wall_slip,
+            av_alpha: ph.artificial_viscosity,
+            av_beta: ph.artificial_viscosity_beta,
+            xsph: ph.xsph,
+            s_ff,
+            s_fw,
+            surface_tension: sigma,
+            cfl: ph.cfl,
+        };
+        let domain = scene.domain_geometry();
+        let neighbours = NeighbourLists::new(kernel.support(), domain, &particles.positions, nf);
+        let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
+        let rates = Rates {
+            drho: vec![0.0; nf],
+            acc: vec![Vector::<D>::zeros(); nf],
+            de: if ph.energy { vec![0.0; nf] } else { vec![] },
+            xsph: if ph.xsph > 0.0 { vec![Vector::<D>::zeros(); nf] } else { vec![] },
+        };
+
+        // the pipeline: only what the scene switches on
+        let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
+        if has_walls {
+            passes.push(Box::new(WallStatePass { no_slip_velocity }));
+        }
+        if ph.gradient_correction {
+            passes.push(Box::new(GradientCorrectionPass));
+        }
+        let riemann = RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) };
+        match ph.formulation {
+            Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(ClassicFlux, visc, ph.energy, ph.gradient_correction)),
+            Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(riemann, visc, ph.energy, ph.gradient_correction)),
+        }
+        if gravity.norm() > 0.0 {
+            passes.push(Box::new(GravityPass));
+        }
+        if s_ff > 0.0 {
+            passes.push(Box::new(SurfaceTensionPass));
+        }
+        if ph.xsph > 0.0 {
+            match ph.formulation {
+                Formulation::Classic => passes.push(Box::new(XsphPass { flux: ClassicFlux })),
+                Formulation::Riemann => passes.push(Box::new(XsphPass { flux: riemann })),
+            }
+        }
+        let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
+        if ph.shepard_every > 0 {
+            post.push(Box::new(ShepardPass { every: ph.shepard_every }));
+        }
+        let pipeline = Pipeline::new(passes, post);
+
+        let ctx = Context {
+            particles,
+            neighbours,
+            kernel,
+            eos,
+            params,
+            rates,
+            correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
+            wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
+            counters: Counters::default(),
+            step: 0,
+            time: 0.0,
+        };
+        let ts = stable_time_step(&ctx, false);
+        let start = StepStart::new(&ctx);
+        let mut sim = Self { ctx, pipeline, scene, start, dt: ts.dt, last_step: ts, dt0_acoustic: ts.acoustic };
+        // one evaluation so that wall pressures, rates and dt are meaningful at t = 0
+        sim.pipeline.evaluate(&mut sim.ctx)?;
+        sim.check_rates("initial evaluation")?;
+        let ts = stable_time_step(&sim.ctx, true);
+        sim.dt = ts.dt;
+        sim.last_step = ts;
+        sim.pipeline.reset_timings();
+        Ok(sim)
+    }
+
+    pub fn time(&self) -> f64 {
+        self.ctx.time
+    }
+    pub fn steps(&self) -> u64 {
+        self.ctx.step
+    }
+
+    fn check_rates(&self, pass: &str) -> Result<(), SimError> {
+        let nf = self.ctx.particles.n_fluid;
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &self.ctx.particles.ids };
+        let r = &self.ctx.rates;
+        chk.vector("acceleration", pass, &r.acc[..nf])?;
+        chk.scalar("density rate", pass, &r.drho[..nf])?;
+        if !r.de.is_empty() {
+            chk.scalar("energy rate", pass, &r.de[..nf])?;
+        }
+        if !r.xsph.is_empty() {
+            chk.vector("XSPH velocity", pass, &r.xsph[..nf])?;
+        }
+        Ok(())
+    }
+
+    fn check_state(&self, pass: &str) -> Result<(), SimError> {
+        let p = &self.ctx.particles;
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
+        chk.vector("position", pass, &p.positions)?;
+        chk.vector("velocity", pass, &p.velocities)?;
+        chk.scalar("density", pass, &p.densities)?;
+        chk.scalar("pressure", pass, &p.pressures)?;
+        Ok(())
+    }
+
+    /// One midpoint predictor-corrector step. On failure the state is
+    /// rolled back to the start of the step and the error returned.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let counters = self.ctx.counters.snapshot();
+        self.start.save(&self.ctx);
+        match self.try_step() {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                self.start.restore(&mut self.ctx);
+                self.ctx.counters.restore(counters);
+                Err(e)
+            }
+        }
+    }
+
+    fn try_step(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        let t0 = std::time::Instant::now();
+        self.pipeline.evaluate(&mut self.ctx)?;
+        self.check_rates("rates at t_n")?;
+        self.start.advance(&mut self.ctx, 0.5 * dt);
+        self.pipeline.evaluate(&mut self.ctx)?;
+        self.check_rates("rates at t_n+1/2")?;
+        self.start.advance(&mut self.ctx, dt);
+        self.check_state("midpoint update")?;
+        let _ = t0;
+        self.ctx.time += dt;
+        self.ctx.step += 1;
+        let t1 = std::time::Instant::now();
+        if let Err(e) = self.pipeline.after_step(&mut self.ctx) {
+            self.ctx.time -= dt;
+            self.ctx.step -= 1;
+            return Err(e);
+        }
+        if let Err(e) = self.check_state("post-step") {
+            self.ctx.time -= dt;
+            self.ctx.step -= 1;
+            return Err(e);
+        }
+        let _ = t1;
+        let ts = stable_time_step(&self.ctx, true);
+        if ts.dt < 1e-3 * self.dt0_acoustic {
+            let id = self.ctx.particles.ids.get(ts.particle).copied().unwrap_or(0);
+            self.ctx.time -= dt;
+            self.ctx.step -= 1;
+            return Err(SimError::Stability {
+                hazard: "time-step collapse".into(),
+                step: self.ctx.step + 1,
+                message: format!(
+                    "dt = {:.3e} s fell below 1e-3 of the initial acoustic dt {:.3e} s; limiting criterion: {} at particle id {id}",
+                    ts.dt,
+                    self.dt0_acoustic,
+                    ts.criterion.name()
+                ),
+            });
+        }
+        self.dt = ts.dt;
+        self.last_step = ts;
+        Ok(())
+    }
+
+    /// Step until `time >= t_end` (the last step is shortened to land on it)
+    /// or `max_steps` steps, whichever comes first. `should_stop` is polled
+    /// between steps (Ctrl-C).
+    pub fn run_until(&mut self, t_end: f64, max_steps: u64) -> Result<u64, SimError> {
+        let mut n = 0;
+        while self.ctx.time < t_end * (1.0 - 1e-12) && n < max_steps {
+            let remaining = t_end - self.ctx.time;
+            let saved = self.dt;
+            if remaining < self.dt {
+                self.dt = remaining;
+            }
+            let r = self.step();
+            if r.is_err() {
+                self.dt = saved;
+            }
+            r?;
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// Copy new velocities into the fluid (validated by the caller).
+    pub fn set_fluid_velocities(&mut self, v: &[Vector<D>]) {
+        let nf = self.ctx.particles.n_fluid;
+        self.ctx.particles.velocities[..nf].copy_from_slice(v);
+    }
+
+    pub fn kinetic_energy(&self) -> f64 {
+        let p = &self.ctx.particles;
+        (0..p.n_fluid).map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared()).sum()
+    }
+
+    /// Kinetic + internal + gravitational + IIF pair potential (J, or J/m in 2D).
+    pub fn total_energy(&self) -> f64 {
+        let p = &self.ctx.particles;
+        let g = self.ctx.params.gravity;
+        let mut e = 0.0;
+        for i in 0..p.n_fluid {
+            let internal = if p.energies.is_empty() { 0.0 } else { p.energies[i] };
+            e += p.masses[i] * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
+        }
+        e + self.surface_energy()
+    }
+
+    /// sum over pairs i<j of s_ij h phi(r_ij/h) with fresh neighbour lists.
+    pub fn surface_energy(&self) -> f64 {
+        let prm = &self.ctx.params;
+        if prm.s_ff == 0.0 {
+            return 0.0;
+        }
+        let mut nl = self.ctx.neighbours.clone();
+        let p = &self.ctx.particles;
+        nl.update(&p.positions, p.n_fluid);
+        let h = self.ctx.kernel.h;
+        let mut e = 0.0;
+        for i in 0..p.n_fluid {
+            for &j in nl.fluid_fluid.row(i) {
+                if (j as usize) > i {
+                    let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
+                    e += prm.s_ff * h * crate::surface_tension::potential(r / h);
+                }
+            }
+            for &w in nl.fluid_wall.row(i) {
+                let r = nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm();
+                e += prm.s_fw * h * crate::surface_tension::potential(r / h);
+            }
+        }
+        e
+    }
+}

@@ -1,0 +1,84 @@
+//! Solid walls: fixed dummy particles with the pressure extrapolation of
+//! Adami, Hu & Adams 2012 (PHYSICS.md section 8).
+//!
+//! Each rate evaluation gives every wall particle a pressure extrapolated
+//! from its fluid neighbours, including the hydrostatic head, and the
+//! matching density through the inverse EOS. With viscosity and no-slip
+//! walls it also stores the velocity 2 v_w - v^_w that the viscous term sees.
+
+use crate::diagnostics::Counters;
+use crate::pipeline::{Context, Pass};
+use rayon::prelude::*;
+
+pub struct WallStatePass {
+    /// Compute the no-slip wall velocity (viscosity on, no-slip walls).
+    pub no_slip_velocity: bool,
+}
+
+impl<const D: usize> Pass<D> for WallStatePass {
+    fn name(&self) -> &'static str {
+        "wall_state"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        if self.no_slip_velocity {
+            vec!["walls", "viscosity"]
+        } else {
+            vec!["walls"]
+        }
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        let kernel = ctx.kernel;
+        let eos = ctx.eos;
+        let g = ctx.params.gravity;
+        let dom = ctx.neighbours.domain;
+        let list = &ctx.neighbours.wall_fluid;
+        let p = &mut ctx.particles;
+        let (pos, vel, rho_f, p_f) = (&p.positions, &p.velocities, &p.densities[..nf], &p.pressures[..nf]);
+        let w0 = kernel.w(0.0);
+        let do_vel = self.no_slip_velocity;
+        let n_wall = p.positions.len() - nf;
+        // (p_w, rho_w, v_tilde, clamped)
+        let out: Vec<_> = (0..n_wall)
+            .into_par_iter()
+            .map(|w| {
+                let xw = pos[nf + w];
+                let (mut sw, mut sp) = (0.0, 0.0);
+                let mut srx = crate::particles::Vector::<D>::zeros();
+                let mut sv = crate::particles::Vector::<D>::zeros();
+                for &f in list.row(w) {
+                    let f = f as usize;
+                    let x_wf = dom.displacement(&xw, &pos[f]);
+                    let wgt = kernel.w(x_wf.norm());
+                    sw += wgt;
+                    sp += p_f[f] * wgt;
+                    srx += x_wf * (rho_f[f] * wgt);
+                    if do_vel {
+                        sv += vel[f] * wgt;
+                    }
+                }
+                if sw < 1e-12 * w0 {
+                    // no fluid support: p = 0, rho = rho0 (section 12)
+                    return (0.0, eos.rest_density, crate::particles::Vector::<D>::zeros(), false);
+                }
+                // the wall does not accelerate: a_w = 0
+                let pw = (sp + g.dot(&srx)) / sw;
+                let (rw, clamped) = eos.density(pw);
+                let pw = if clamped { eos.pressure(rw) } else { pw };
+                // 2 v_w - v^_w with v_w = 0
+                (pw, rw, -sv / sw, clamped)
+            })
+            .collect();
+        let mut clamps = 0;
+        for (w, (pw, rw, vt, c)) in out.into_iter().enumerate() {
+            p.pressures[nf + w] = pw;
+            p.densities[nf + w] = rw;
+            if do_vel {
+                ctx.wall_velocity[w] = vt;
+            }
+            clamps += c as u64;
+        }
+        Counters::add(&ctx.counters.eos_clamps, clamps);
+        Ok(())
+    }
+}
