@@ -66,7 +66,8 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F,
             } else {
                 (grad, grad)
             };
-            let fl = self.flux.pair(&si, &sj, &e_ij);
+            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
+            let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
             let m_j = p.masses[j];
             let v_ij = si.v - sj.v;
             let pi = if av {
@@ -104,7 +105,8 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F,
             let rho_w = p.densities[w];
             let sw = SideState { v: self.flux.wall_side_velocity(&si.v), rho: rho_w, p: p.pressures[w], c: eos.sound(rho_w) };
             let g = if KGC { li * grad } else { grad };
-            let fl = self.flux.pair(&si, &sw, &e_ij);
+            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) } else { 0.0 };
+            let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
             let m_w = p.masses[w];
             let pi = if av {
                 // the wall's own velocity for the artificial viscosity

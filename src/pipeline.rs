@@ -43,6 +43,9 @@ pub struct Params<const D: usize> {
     /// Physical surface tension sigma (N/m), for the capillary time step.
     pub surface_tension: f64,
     pub cfl: f64,
+    /// Remove the hydrostatic part of p_i - p_j from the Riemann diffusion
+    /// (see `riemann::star_state_balanced`).
+    pub hydrostatic_balance: bool,
 }
 
 /// Per-particle rates of change written by the rate passes.

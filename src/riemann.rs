@@ -34,8 +34,10 @@ pub struct PairFlux<const D: usize> {
 /// A numerical flux between particle i (left) and j (right).
 pub trait Flux<const D: usize>: Copy + Send + Sync {
     const NAME: &'static str;
-    /// `e_ij` is the unit vector from j to i.
-    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>) -> PairFlux<D>;
+    /// `e_ij` is the unit vector from j to i. `dp_static` is the part of
+    /// p_i - p_j that hydrostatic equilibrium explains (rho g . x_ij, or 0),
+    /// which the Riemann flux must not diffuse.
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D>;
     /// The velocity a fixed wall particle presents to fluid particle i.
     fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D>;
 }
@@ -48,7 +50,7 @@ pub struct ClassicFlux;
 impl<const D: usize> Flux<D> for ClassicFlux {
     const NAME: &'static str = "classic";
     #[inline(always)]
-    fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>) -> PairFlux<D> {
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>, _dp_static: f64) -> PairFlux<D> {
         let v_ij = i.v - j.v;
         PairFlux {
             cont: v_ij,
@@ -73,8 +75,8 @@ pub struct StarState<const D: usize> {
 }
 
 /// Solve the acoustic Riemann problem along e_hat = -e_ij (from i to j).
-/// `phi` multiplies the dissipative part of P*: 1 is the full solver; the
-/// low-dissipation limiter passes a value in [0, 1].
+/// `eta` = None is the full solver (phi = 1); Some(eta) the low-dissipation
+/// limiter.
 #[inline(always)]
 pub fn star_state<const D: usize>(
     i: &SideState<D>,
@@ -82,12 +84,31 @@ pub fn star_state<const D: usize>(
     e_ij: &Vector<D>,
     eta: Option<f64>,
 ) -> StarState<D> {
+    star_state_balanced(i, j, e_ij, eta, 0.0)
+}
+
+/// As [`star_state`], with the hydrostatic part `dp_static` of p_i - p_j
+/// removed from the pressure-driven terms of U* and v* (the star velocity's
+/// density-diffusion part). Without this, the diffusion term of eq. 5.1 acts
+/// on the hydrostatic pressure gradient wherever the kernel support is
+/// truncated and the free surface of still water creeps upwards; with it
+/// still water is an exact steady state of the scheme ("well-balanced").
+/// Departure from PHYSICS.md 4, documented in the README.
+#[inline(always)]
+pub fn star_state_balanced<const D: usize>(
+    i: &SideState<D>,
+    j: &SideState<D>,
+    e_ij: &Vector<D>,
+    eta: Option<f64>,
+    dp_static: f64,
+) -> StarState<D> {
     let e_hat = -e_ij;
     let (zi, zj) = (i.rho * i.c, j.rho * j.c);
     let inv_z = 1.0 / (zi + zj);
     let u_l = i.v.dot(&e_hat);
     let u_r = j.v.dot(&e_hat);
-    let u_star = (zi * u_l + zj * u_r + (i.p - j.p)) * inv_z;
+    let dp = i.p - j.p - dp_static;
+    let u_star = (zi * u_l + zj * u_r + dp) * inv_z;
     let phi = match eta {
         None => 1.0,
         // ZHA 2017: dissipation only in compression (U_L > U_R)
@@ -95,7 +116,7 @@ pub fn star_state<const D: usize>(
     };
     let p_star = (zj * i.p + zi * j.p) * inv_z + phi * zi * zj * (u_l - u_r) * inv_z;
     let v_bar = (i.v * zi + j.v * zj) * inv_z;
-    let v_star = v_bar + e_hat * ((i.p - j.p) * inv_z);
+    let v_star = v_bar + e_hat * (dp * inv_z);
     StarState { u_star, p_star, v_star }
 }
 
@@ -108,8 +129,8 @@ pub struct RiemannFlux {
 impl<const D: usize> Flux<D> for RiemannFlux {
     const NAME: &'static str = "riemann";
     #[inline(always)]
-    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>) -> PairFlux<D> {
-        let s = star_state(i, j, e_ij, self.eta);
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D> {
+        let s = star_state_balanced(i, j, e_ij, self.eta, dp_static);
         let dv = i.v - s.v_star;
         PairFlux { cont: dv * 2.0, press: 2.0 * s.p_star / (i.rho * j.rho), work: dv, xsph: -dv }
     }

@@ -55,6 +55,8 @@ pub struct PhysicsConfig {
     /// Added to every pressure (Taylor-Green only).
     pub background_pressure: f64,
     pub integrator: IntegratorKind,
+    /// Well-balanced Riemann diffusion under gravity (default on).
+    pub hydrostatic_balance: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -79,6 +81,7 @@ impl Default for PhysicsConfig {
             reference_speed: None,
             background_pressure: 0.0,
             integrator: IntegratorKind::Midpoint,
+            hydrostatic_balance: true,
         }
     }
 }

@@ -123,6 +123,7 @@ impl<const D: usize> Simulation<D> {
             s_fw,
             surface_tension: sigma,
             cfl: ph.cfl,
+            hydrostatic_balance: ph.hydrostatic_balance && gravity.norm() > 0.0,
         };
         let domain = scene.domain_geometry();
         let neighbours = NeighbourLists::new(kernel.support(), domain, &particles.positions, nf);

@@ -28,6 +28,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<F> {
         let eps2 = 2.0 * ctx.params.xsph;
         let flux = self.flux;
         let min_r = 1e-6 * kernel.h;
+        let (balance, g) = (ctx.params.hydrostatic_balance, ctx.params.gravity);
         let state = |k: usize| SideState {
             v: p.velocities[k],
             rho: p.densities[k],
@@ -44,7 +45,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<F> {
                 if r < min_r {
                     continue;
                 }
-                let fl = flux.pair(&si, &state(j), &(x_ij / r));
+                let sj = state(j);
+                let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
+                let fl = flux.pair(&si, &sj, &(x_ij / r), dp_static);
                 s += fl.xsph * (p.masses[j] / p.densities[j] * kernel.w(r));
             }
             *out = s * eps2;

@@ -41,6 +41,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "reference_speed": None,
     "background_pressure": 0.0,
     "integrator": "midpoint",
+    "hydrostatic_balance": True,
 }
 
 _CHOICES = {
@@ -48,7 +49,7 @@ _CHOICES = {
     "wall_slip": ("no-slip", "free-slip"),
     "integrator": ("midpoint",),
 }
-_BOOLS = ("riemann_limiter", "gradient_correction", "energy")
+_BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
 _FLOATS = ("limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
 
@@ -98,6 +99,9 @@ class Physics:
         Pressure in Pa added to the EOS (Taylor-Green only).
     integrator : {"midpoint"}
         Time integrator.
+    hydrostatic_balance : bool
+        Keep the Riemann density diffusion from acting on the hydrostatic
+        pressure gradient (well-balanced; default True, only with gravity).
     """
 
     __slots__ = tuple(PHYSICS_DEFAULTS)

@@ -81,6 +81,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "reference_speed",
     "background_pressure",
     "integrator",
+    "hydrostatic_balance",
 ];
 
 pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
@@ -126,6 +127,9 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     }
     if let Some(v) = get(d, "gradient_correction")? {
         p.gradient_correction = v;
+    }
+    if let Some(v) = get(d, "hydrostatic_balance")? {
+        p.hydrostatic_balance = v;
     }
     if let Some(v) = get(d, "energy")? {
         p.energy = v;
