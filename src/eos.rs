@@ -46,8 +46,15 @@ impl Tait {
     pub fn density(&self, p: f64) -> (f64, bool) {
         let pe = p - self.background_pressure;
         let floor = -0.9 * self.b;
-        let (pc, clamped) = if pe < floor { (floor, true) } else { (pe, false) };
-        (self.rest_density * (1.0 + pc / self.b).powf(1.0 / GAMMA), clamped)
+        let (pc, clamped) = if pe < floor {
+            (floor, true)
+        } else {
+            (pe, false)
+        };
+        (
+            self.rest_density * (1.0 + pc / self.b).powf(1.0 / GAMMA),
+            clamped,
+        )
     }
 }
 

@@ -43,14 +43,38 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
-        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
-        .reduce(|| (usize::MAX, f64::INFINITY), |a, b| if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
-    let mut best = TimeStep { dt: ac_dt, criterion: DtCriterion::Acoustic, particle: ac_idx, acoustic: ac_dt };
+        .map(|i| {
+            (
+                i,
+                ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm()),
+            )
+        })
+        .reduce(
+            || (usize::MAX, f64::INFINITY),
+            |a, b| {
+                if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
+    let mut best = TimeStep {
+        dt: ac_dt,
+        criterion: DtCriterion::Acoustic,
+        particle: ac_idx,
+        acoustic: ac_dt,
+    };
     if ctx.params.viscosity > 0.0 {
         let nu = ctx.params.viscosity / eos.rest_density;
         let dt = 0.125 * h * h / nu;
         if dt < best.dt {
-            best = TimeStep { dt, criterion: DtCriterion::Viscous, particle: 0, ..best };
+            best = TimeStep {
+                dt,
+                criterion: DtCriterion::Viscous,
+                particle: 0,
+                ..best
+            };
         }
     }
     if use_acc && !ctx.rates.acc.is_empty() {
@@ -58,11 +82,25 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
             .par_iter()
             .enumerate()
             .map(|(i, a)| (i, a.norm()))
-            .reduce(|| (usize::MAX, 0.0), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+            .reduce(
+                || (usize::MAX, 0.0),
+                |a, b| {
+                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
         if a_max > 0.0 {
             let dt = 0.25 * (h / a_max).sqrt();
             if dt < best.dt {
-                best = TimeStep { dt, criterion: DtCriterion::Force, particle: i, ..best };
+                best = TimeStep {
+                    dt,
+                    criterion: DtCriterion::Force,
+                    particle: i,
+                    ..best
+                };
             }
         }
     } else {
@@ -70,14 +108,27 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
         if g > 0.0 {
             let dt = 0.25 * (h / g).sqrt();
             if dt < best.dt {
-                best = TimeStep { dt, criterion: DtCriterion::Force, particle: 0, ..best };
+                best = TimeStep {
+                    dt,
+                    criterion: DtCriterion::Force,
+                    particle: 0,
+                    ..best
+                };
             }
         }
     }
     if ctx.params.surface_tension > 0.0 {
-        let dt = 0.25 * (eos.rest_density * h * h * h / (2.0 * std::f64::consts::PI * ctx.params.surface_tension)).sqrt();
+        let dt = 0.25
+            * (eos.rest_density * h * h * h
+                / (2.0 * std::f64::consts::PI * ctx.params.surface_tension))
+                .sqrt();
         if dt < best.dt {
-            best = TimeStep { dt, criterion: DtCriterion::Capillary, particle: 0, ..best };
+            best = TimeStep {
+                dt,
+                criterion: DtCriterion::Capillary,
+                particle: 0,
+                ..best
+            };
         }
     }
     best

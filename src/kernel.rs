@@ -49,7 +49,12 @@ impl Kernel {
             (KernelKind::WendlandC2, 3) => 21.0 / (16.0 * PI * h * h * h),
             _ => panic!("kernels exist for dimension 2 and 3 only, not {dim}"),
         };
-        Self { kind, h, inv_h: 1.0 / h, alpha }
+        Self {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            alpha,
+        }
     }
 
     /// Support radius 2h.

@@ -21,7 +21,11 @@ pub struct Domain<const D: usize> {
 
 impl<const D: usize> Domain<D> {
     pub fn open(lo: Vector<D>) -> Self {
-        Self { lo, length: Vector::<D>::repeat(f64::INFINITY), periodic: [false; D] }
+        Self {
+            lo,
+            length: Vector::<D>::repeat(f64::INFINITY),
+            periodic: [false; D],
+        }
     }
 
     pub fn any_periodic(&self) -> bool {
@@ -210,7 +214,11 @@ impl<const D: usize> CellGrid<D> {
                 let v = c[a] + off;
                 // scenes guarantee >= 3 cells on a periodic axis, so the three
                 // wrapped cells are distinct
-                cc[a] = if self.domain.periodic[a] { v.rem_euclid(self.n_cells[a]) } else { v };
+                cc[a] = if self.domain.periodic[a] {
+                    v.rem_euclid(self.n_cells[a])
+                } else {
+                    v
+                };
             }
             if self.domain.periodic[0] {
                 for off in -1i64..=1 {
@@ -224,7 +232,15 @@ impl<const D: usize> CellGrid<D> {
                 lo[0] = c[0] - 1;
                 let mut hi = cc;
                 hi[0] = c[0] + 1;
-                self.scan(positions, x, r2, exclude, Self::key(&lo), Self::key(&hi), out);
+                self.scan(
+                    positions,
+                    x,
+                    r2,
+                    exclude,
+                    Self::key(&lo),
+                    Self::key(&hi),
+                    out,
+                );
             }
         }
     }
@@ -289,12 +305,14 @@ impl<const D: usize> NeighbourLists<D> {
     pub fn update(&mut self, positions: &[Vector<D>], n_fluid: usize) {
         self.fluid_grid.rebuild(positions, 0..n_fluid);
         let (r, fg, wg) = (self.radius, &self.fluid_grid, &self.wall_grid);
-        self.fluid_fluid
-            .build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
+        self.fluid_fluid.build(n_fluid, |i, out| {
+            fg.query(positions, &positions[i], r, i as u32, out)
+        });
         let n_wall = positions.len() - n_fluid;
         if n_wall > 0 {
-            self.fluid_wall
-                .build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
+            self.fluid_wall.build(n_fluid, |i, out| {
+                wg.query(positions, &positions[i], r, u32::MAX, out)
+            });
             self.wall_fluid.build(n_wall, |w, out| {
                 fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out)
             });
@@ -335,15 +353,27 @@ mod tests {
         for i in 0..n_fluid {
             let mut got = nl.fluid_fluid.row(i).to_vec();
             got.sort();
-            assert_eq!(got, brute(&pos, &dom, i, 0..n_fluid, r), "fluid-fluid row {i}");
+            assert_eq!(
+                got,
+                brute(&pos, &dom, i, 0..n_fluid, r),
+                "fluid-fluid row {i}"
+            );
             let mut got = nl.fluid_wall.row(i).to_vec();
             got.sort();
-            assert_eq!(got, brute(&pos, &dom, i, n_fluid..pos.len(), r), "fluid-wall row {i}");
+            assert_eq!(
+                got,
+                brute(&pos, &dom, i, n_fluid..pos.len(), r),
+                "fluid-wall row {i}"
+            );
         }
         for w in 0..pos.len() - n_fluid {
             let mut got = nl.wall_fluid.row(w).to_vec();
             got.sort();
-            assert_eq!(got, brute(&pos, &dom, n_fluid + w, 0..n_fluid, r), "wall-fluid row {w}");
+            assert_eq!(
+                got,
+                brute(&pos, &dom, n_fluid + w, 0..n_fluid, r),
+                "wall-fluid row {w}"
+            );
         }
     }
 
@@ -353,9 +383,13 @@ mod tests {
             .filter(|c| c.len() == D)
             .map(|c| {
                 // snapping puts many particles exactly on cell edges
-                Vector::<D>::from_iterator(
-                    c.iter().map(|&v| if snap { (v / cell).round() * cell } else { v }),
-                )
+                Vector::<D>::from_iterator(c.iter().map(|&v| {
+                    if snap {
+                        (v / cell).round() * cell
+                    } else {
+                        v
+                    }
+                }))
             })
             .collect()
     }

@@ -3,9 +3,9 @@
 
 use crate::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::diagnostics::{Counters, FieldCheck};
+use crate::eos::Tait;
 use crate::equations::{FluidRatesPass, GravityPass};
 use crate::error::SimError;
-use crate::eos::Tait;
 use crate::integrator::{stable_time_step, StepStart, TimeStep};
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
@@ -13,7 +13,9 @@ use crate::particles::{Particles, Vector, FLUID, WALL};
 use crate::pipeline::{Context, Matrix, Params, Pass, Pipeline, Rates, WallSlip};
 use crate::riemann::{ClassicFlux, Flux, RiemannFlux};
 use crate::scene::{Formulation, SceneConfig};
-use crate::surface_tension::{calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass};
+use crate::surface_tension::{
+    calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass,
+};
 use crate::walls::WallStatePass;
 use crate::xsph::XsphPass;
 
@@ -114,7 +116,11 @@ impl<const D: usize> Simulation<D> {
         let params = Params {
             dx,
             gravity,
-            viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
+            viscosity: if visc {
+                ph.viscosity.unwrap_or(0.0)
+            } else {
+                0.0
+            },
             wall_slip: ph.wall_slip,
             av_alpha: ph.artificial_viscosity,
             av_beta: ph.artificial_viscosity_beta,
@@ -132,7 +138,11 @@ impl<const D: usize> Simulation<D> {
             drho: vec![0.0; nf],
             acc: vec![Vector::<D>::zeros(); nf],
             de: if ph.energy { vec![0.0; nf] } else { vec![] },
-            xsph: if ph.xsph > 0.0 { vec![Vector::<D>::zeros(); nf] } else { vec![] },
+            xsph: if ph.xsph > 0.0 {
+                vec![Vector::<D>::zeros(); nf]
+            } else {
+                vec![]
+            },
         };
 
         // the pipeline: only what the scene switches on
@@ -143,10 +153,22 @@ impl<const D: usize> Simulation<D> {
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));
         }
-        let riemann = RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) };
+        let riemann = RiemannFlux {
+            eta: ph.riemann_limiter.then_some(ph.limiter_eta),
+        };
         match ph.formulation {
-            Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(ClassicFlux, visc, ph.energy, ph.gradient_correction)),
-            Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(riemann, visc, ph.energy, ph.gradient_correction)),
+            Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(
+                ClassicFlux,
+                visc,
+                ph.energy,
+                ph.gradient_correction,
+            )),
+            Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(
+                riemann,
+                visc,
+                ph.energy,
+                ph.gradient_correction,
+            )),
         }
         if gravity.norm() > 0.0 {
             passes.push(Box::new(GravityPass));
@@ -162,7 +184,9 @@ impl<const D: usize> Simulation<D> {
         }
         let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
         if ph.shepard_every > 0 {
-            post.push(Box::new(ShepardPass { every: ph.shepard_every }));
+            post.push(Box::new(ShepardPass {
+                every: ph.shepard_every,
+            }));
         }
         let pipeline = Pipeline::new(passes, post);
 
@@ -173,15 +197,31 @@ impl<const D: usize> Simulation<D> {
             eos,
             params,
             rates,
-            correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
-            wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
+            correction: if ph.gradient_correction {
+                vec![Matrix::<D>::identity(); nf]
+            } else {
+                vec![]
+            },
+            wall_velocity: if no_slip_velocity {
+                vec![Vector::<D>::zeros(); nw]
+            } else {
+                vec![]
+            },
             counters: Counters::default(),
             step: 0,
             time: 0.0,
         };
         let ts = stable_time_step(&ctx, false);
         let start = StepStart::new(&ctx);
-        let mut sim = Self { ctx, pipeline, scene, start, dt: ts.dt, last_step: ts, dt0_acoustic: ts.acoustic };
+        let mut sim = Self {
+            ctx,
+            pipeline,
+            scene,
+            start,
+            dt: ts.dt,
+            last_step: ts,
+            dt0_acoustic: ts.acoustic,
+        };
         // one evaluation so that wall pressures, rates and dt are meaningful at t = 0
         sim.pipeline.evaluate(&mut sim.ctx)?;
         sim.check_rates("initial evaluation")?;
@@ -201,7 +241,11 @@ impl<const D: usize> Simulation<D> {
 
     fn check_rates(&self, pass: &str) -> Result<(), SimError> {
         let nf = self.ctx.particles.n_fluid;
-        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &self.ctx.particles.ids };
+        let chk = FieldCheck::<D> {
+            step: self.ctx.step + 1,
+            time: self.ctx.time,
+            ids: &self.ctx.particles.ids,
+        };
         let r = &self.ctx.rates;
         chk.vector("acceleration", pass, &r.acc[..nf])?;
         chk.scalar("density rate", pass, &r.drho[..nf])?;
@@ -216,7 +260,11 @@ impl<const D: usize> Simulation<D> {
 
     fn check_state(&self, pass: &str) -> Result<(), SimError> {
         let p = &self.ctx.particles;
-        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
+        let chk = FieldCheck::<D> {
+            step: self.ctx.step + 1,
+            time: self.ctx.time,
+            ids: &p.ids,
+        };
         chk.vector("position", pass, &p.positions)?;
         chk.vector("velocity", pass, &p.velocities)?;
         chk.scalar("density", pass, &p.densities)?;
@@ -266,7 +314,13 @@ impl<const D: usize> Simulation<D> {
         let _ = t1;
         let ts = stable_time_step(&self.ctx, true);
         if ts.dt < 1e-3 * self.dt0_acoustic {
-            let id = self.ctx.particles.ids.get(ts.particle).copied().unwrap_or(0);
+            let id = self
+                .ctx
+                .particles
+                .ids
+                .get(ts.particle)
+                .copied()
+                .unwrap_or(0);
             self.ctx.time -= dt;
             self.ctx.step -= 1;
             return Err(SimError::Stability {
@@ -314,7 +368,9 @@ impl<const D: usize> Simulation<D> {
 
     pub fn kinetic_energy(&self) -> f64 {
         let p = &self.ctx.particles;
-        (0..p.n_fluid).map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared()).sum()
+        (0..p.n_fluid)
+            .map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared())
+            .sum()
     }
 
     /// Kinetic + internal + gravitational + IIF pair potential (J, or J/m in 2D).
@@ -323,8 +379,13 @@ impl<const D: usize> Simulation<D> {
         let g = self.ctx.params.gravity;
         let mut e = 0.0;
         for i in 0..p.n_fluid {
-            let internal = if p.energies.is_empty() { 0.0 } else { p.energies[i] };
-            e += p.masses[i] * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
+            let internal = if p.energies.is_empty() {
+                0.0
+            } else {
+                p.energies[i]
+            };
+            e += p.masses[i]
+                * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
         }
         e + self.surface_energy()
     }
@@ -343,12 +404,18 @@ impl<const D: usize> Simulation<D> {
         for i in 0..p.n_fluid {
             for &j in nl.fluid_fluid.row(i) {
                 if (j as usize) > i {
-                    let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
+                    let r = nl
+                        .domain
+                        .displacement(&p.positions[i], &p.positions[j as usize])
+                        .norm();
                     e += prm.s_ff * h * crate::surface_tension::potential(r / h);
                 }
             }
             for &w in nl.fluid_wall.row(i) {
-                let r = nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm();
+                let r = nl
+                    .domain
+                    .displacement(&p.positions[i], &p.positions[w as usize])
+                    .norm();
                 e += prm.s_fw * h * crate::surface_tension::potential(r / h);
             }
         }

@@ -435,3 +435,120 @@ def drop_impact(
     return Scene(dim, dx, pts, fluid_velocities=vel, fluid_densities=rho, fluid_masses=masses,
                  wall_positions=walls, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=density,
                  physics=phys, name=f"drop_impact_{dim}d_we{we:g}", meta=meta)
+
+
+def square_drop(
+    dim: int = 2,
+    side: float = 2e-3,
+    dx: Optional[float] = None,
+    surface_tension: float = 0.0728,
+    viscosity: float = 0.01,
+    density: float = 1000.0,
+    physics: Optional[Physics] = None,
+    kernel: str = "cubic",
+    smoothing_ratio: float = 1.3,
+    **overrides: Any,
+) -> Scene:
+    """A square (cube) of fluid without gravity; surface tension pulls it into a
+    circle (sphere) of the same area (volume)."""
+    _check_dim(dim)
+    dx = side / 40 if dx is None else dx
+    _check_positive(side=side, dx=dx, surface_tension=surface_tension, density=density)
+    phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
+                                  gravity=(0.0,) * dim), overrides)
+    pts = lattice_block([-0.5 * side] * dim, [0.5 * side] * dim, dx)
+    radius = side / math.sqrt(math.pi) if dim == 2 else side * (3 / (4 * math.pi)) ** (1 / 3)
+    meta = dict(side=side, radius=radius, centre=np.zeros(dim), sigma=surface_tension,
+                laplace=(1 if dim == 2 else 2) * surface_tension / radius,
+                capillary_time=math.sqrt(density * radius**3 / surface_tension))
+    return Scene(dim, dx, pts, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=density,
+                 physics=phys, name=f"square_drop_{dim}d", meta=meta)
+
+
+def oscillating_drop(
+    dim: int = 2,
+    radius: float = 1e-3,
+    dx: Optional[float] = None,
+    amplitude: Optional[float] = None,
+    surface_tension: float = 0.0728,
+    viscosity: float = 0.01,
+    density: float = 1000.0,
+    physics: Optional[Physics] = None,
+    kernel: str = "cubic",
+    smoothing_ratio: float = 1.3,
+    **overrides: Any,
+) -> Scene:
+    """A drop given the mode-2 potential flow u = V0 x/R, v = -V0 y/R
+    (PHYSICS.md 11.3). ``amplitude`` is V0 in m/s (default 0.05 R omega_2).
+    Theory (2D): omega^2 = 6 sigma/(rho R^3), decay rate 4 nu/R^2;
+    (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2."""
+    _check_dim(dim)
+    dx = radius / 20 if dx is None else dx
+    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
+    n = 2
+    if dim == 2:
+        omega = math.sqrt((n**3 - n) * surface_tension / (density * radius**3))
+        decay = 2 * n * (n - 1) * (viscosity / density) / radius**2
+    else:
+        omega = math.sqrt(n * (n - 1) * (n + 2) * surface_tension / (density * radius**3))
+        decay = (n - 1) * (2 * n + 1) * (viscosity / density) / radius**2
+    V0 = 0.05 * radius * omega if amplitude is None else amplitude
+    scene = static_drop(dim, radius, dx, surface_tension, viscosity, density, physics, kernel, smoothing_ratio,
+                        **overrides)
+    x = scene.fluid_positions
+    vel = np.zeros_like(x)
+    vel[:, 0] = V0 * x[:, 0] / radius
+    vel[:, 1] = -V0 * x[:, 1] / radius
+    scene.fluid_velocities = vel
+    scene.name = f"oscillating_drop_{dim}d"
+    scene.meta.update(omega=omega, period=2 * math.pi / omega, decay_rate=decay, amplitude=V0)
+    return scene
+
+
+def sessile_drop(
+    dim: int = 2,
+    radius: float = 1e-3,
+    dx: Optional[float] = None,
+    contact_angle: float = 90.0,
+    surface_tension: float = 0.0728,
+    viscosity: float = 0.01,
+    density: float = 1000.0,
+    physics: Optional[Physics] = None,
+    kernel: str = "cubic",
+    smoothing_ratio: float = 1.3,
+    **overrides: Any,
+) -> Scene:
+    """A drop of area pi R^2 (2D) resting on a wall, no gravity (PHYSICS.md 11.6).
+
+    It starts as the lattice-filled circular cap of the requested angle and
+    equal area; the wall IIF strength follows from ``contact_angle``."""
+    _check_dim(dim)
+    dx = radius / 20 if dx is None else dx
+    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
+    if not (0 < contact_angle < 180):
+        raise SceneError(f"contact_angle: must lie in (0, 180) degrees, got {contact_angle}")
+    th = math.radians(contact_angle)
+    if dim == 2:
+        # cap area = Rc^2 (th - sin th cos th) = pi R^2
+        Rc = radius * math.sqrt(math.pi / (th - math.sin(th) * math.cos(th)))
+    else:
+        # cap volume = pi Rc^3 (2 + cos th)(1 - cos th)^2 / 3 = 4/3 pi R^3
+        Rc = radius * (4.0 / ((2 + math.cos(th)) * (1 - math.cos(th)) ** 2)) ** (1 / 3)
+    yc = -Rc * math.cos(th)
+    half = Rc + 2 * dx
+    lo = [-half] * (dim - 1) + [0.0]
+    hi = [half] * (dim - 1) + [yc + Rc + dx]
+    pts = lattice_block(lo, hi, dx)
+    centre = np.zeros(dim)
+    centre[-1] = yc
+    pts = pts[np.linalg.norm(pts - centre, axis=1) <= Rc]
+    phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
+                                  contact_angle=contact_angle, gravity=(0.0,) * dim), overrides)
+    layers = wall_layers(smoothing_ratio)
+    wall_half = half + 4 * radius
+    n_half = int(math.ceil(wall_half / dx))
+    walls = lattice_block([-n_half * dx] * (dim - 1) + [-layers * dx], [n_half * dx] * (dim - 1) + [0.0], dx)
+    meta = dict(radius=radius, contact_angle=contact_angle, wall_surface=0.0, sigma=surface_tension,
+                capillary_time=math.sqrt(density * radius**3 / surface_tension), cap_radius=Rc)
+    return Scene(dim, dx, pts, wall_positions=walls, kernel=kernel, smoothing_ratio=smoothing_ratio,
+                 rest_density=density, physics=phys, name=f"sessile_drop_{dim}d", meta=meta)

@@ -7,7 +7,9 @@ use crate::scene::SceneConfig;
 use crate::simulation::Simulation;
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
-use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -71,7 +73,10 @@ pub fn iif_force_law(r_over_h: f64) -> f64 {
 /// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa).
 #[pyfunction]
 pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64)> {
-    crate::surface_tension::CALIBRATION.iter().map(|&(k, d, r, c)| (k.name(), d, r, c)).collect()
+    crate::surface_tension::CALIBRATION
+        .iter()
+        .map(|&(k, d, r, c)| (k.name(), d, r, c))
+        .collect()
 }
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
@@ -82,7 +87,12 @@ pub struct Engine {
 
 /// Lend `len * width` f64/u8/u64 values at `ptr` to numpy, read-only,
 /// with the engine object as the owner.
-fn view2<'py>(owner: &Bound<'py, Engine>, ptr: *const f64, rows: usize, cols: usize) -> Bound<'py, PyArray2<f64>> {
+fn view2<'py>(
+    owner: &Bound<'py, Engine>,
+    ptr: *const f64,
+    rows: usize,
+    cols: usize,
+) -> Bound<'py, PyArray2<f64>> {
     // SAFETY: the buffer belongs to the engine, is never reallocated
     // (particle storage is sized once), and the array keeps the engine alive
     // through its base object, so the pointer stays valid as long as the view.
@@ -120,13 +130,22 @@ fn build<const D: usize>(
         None => None,
         Some((lo, hi)) => {
             if lo.len() != D || hi.len() != D {
-                return Err(scene_err("domain", format!("lo and hi need {D} components")));
+                return Err(scene_err(
+                    "domain",
+                    format!("lo and hi need {D} components"),
+                ));
             }
-            Some((Vector::<D>::from_column_slice(&lo), Vector::<D>::from_column_slice(&hi)))
+            Some((
+                Vector::<D>::from_column_slice(&lo),
+                Vector::<D>::from_column_slice(&hi),
+            ))
         }
     };
     if periodic.len() != D {
-        return Err(scene_err("periodic", format!("needs {D} flags, got {}", periodic.len())));
+        return Err(scene_err(
+            "periodic",
+            format!("needs {D} flags, got {}", periodic.len()),
+        ));
     }
     let mut per = [false; D];
     per.copy_from_slice(&periodic);
@@ -168,20 +187,54 @@ impl Engine {
         domain: Option<(Vec<f64>, Vec<f64>)>,
         periodic: Option<Vec<bool>>,
     ) -> PyResult<Self> {
-        let kind = KernelKind::parse(kernel)
-            .ok_or_else(|| scene_err("kernel", format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'")))?;
+        let kind = KernelKind::parse(kernel).ok_or_else(|| {
+            scene_err(
+                "kernel",
+                format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'"),
+            )
+        })?;
         let phys = super::convert::physics(physics)?;
         let periodic = periodic.unwrap_or_else(|| vec![false; dim]);
         let inner = match dim {
             2 => {
-                let sc = build::<2>(dx, smoothing_ratio, kind, rest_density, &fluid_positions, &fluid_velocities,
-                    &fluid_densities, &fluid_masses, &wall_positions, domain, periodic, phys)?;
-                Inner::D2(Box::new(py.detach(|| in_pool(|| Simulation::new(sc))).map_err(|e| to_pyerr(py, e))?))
+                let sc = build::<2>(
+                    dx,
+                    smoothing_ratio,
+                    kind,
+                    rest_density,
+                    &fluid_positions,
+                    &fluid_velocities,
+                    &fluid_densities,
+                    &fluid_masses,
+                    &wall_positions,
+                    domain,
+                    periodic,
+                    phys,
+                )?;
+                Inner::D2(Box::new(
+                    py.detach(|| in_pool(|| Simulation::new(sc)))
+                        .map_err(|e| to_pyerr(py, e))?,
+                ))
             }
             3 => {
-                let sc = build::<3>(dx, smoothing_ratio, kind, rest_density, &fluid_positions, &fluid_velocities,
-                    &fluid_densities, &fluid_masses, &wall_positions, domain, periodic, phys)?;
-                Inner::D3(Box::new(py.detach(|| in_pool(|| Simulation::new(sc))).map_err(|e| to_pyerr(py, e))?))
+                let sc = build::<3>(
+                    dx,
+                    smoothing_ratio,
+                    kind,
+                    rest_density,
+                    &fluid_positions,
+                    &fluid_velocities,
+                    &fluid_densities,
+                    &fluid_masses,
+                    &wall_positions,
+                    domain,
+                    periodic,
+                    phys,
+                )?;
+                Inner::D3(Box::new(
+                    py.detach(|| in_pool(|| Simulation::new(sc)))
+                        .map_err(|e| to_pyerr(py, e))?,
+                ))
             }
             _ => return Err(scene_err("dim", format!("must be 2 or 3, got {dim}"))),
         };
@@ -313,14 +366,16 @@ impl Engine {
     #[getter]
     fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
         let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
+        let (ptr, n) =
+            with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
         drop(e);
         view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
     }
     #[getter]
     fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
         let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
+        let (ptr, n) =
+            with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
         drop(e);
         view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
     }
@@ -342,10 +397,17 @@ impl Engine {
         let shape = v.shape().to_vec();
         let dim = self.dim();
         if shape != [nf, dim] {
-            return Err(scene_err("velocities", format!("must have shape ({nf}, {dim}), got {shape:?}")));
+            return Err(scene_err(
+                "velocities",
+                format!("must have shape ({nf}, {dim}), got {shape:?}"),
+            ));
         }
         let a = v.as_array();
-        if let Some(i) = a.rows().into_iter().position(|r| !r.iter().all(|c| c.is_finite())) {
+        if let Some(i) = a
+            .rows()
+            .into_iter()
+            .position(|r| !r.iter().all(|c| c.is_finite()))
+        {
             return Err(scene_err("velocities", format!("row {i} is not finite")));
         }
         match &mut self.inner {
@@ -403,4 +465,3 @@ impl Engine {
         with_sim!(&self.inner, s => s.surface_energy())
     }
 }
-

@@ -10,7 +10,12 @@ mod engine;
 
 use pyo3::prelude::*;
 
-pyo3::create_exception!(_core, SceneError, pyo3::exceptions::PyValueError, "Bad scene or physics input, raised before any step runs.");
+pyo3::create_exception!(
+    _core,
+    SceneError,
+    pyo3::exceptions::PyValueError,
+    "Bad scene or physics input, raised before any step runs."
+);
 pyo3::create_exception!(
     _core,
     DivergenceError,
