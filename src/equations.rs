@@ -17,6 +17,9 @@ use rayon::prelude::*;
 
 pub struct FluidRatesPass<F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
     pub flux: F,
+    /// The scene has walls (only for `effects`: without walls the wall
+    /// rows are empty and cost nothing).
+    pub walls: bool,
 }
 
 struct Out<const D: usize> {
@@ -201,6 +204,9 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
         if KGC {
             e.push("gradient_correction");
+        }
+        if self.walls {
+            e.push("walls");
         }
         e
     }

@@ -23,6 +23,7 @@
 //! - [`scene`] scene description and validation
 //! - [`simulation`] the stepping loop, guards and roll-back
 //! - [`diagnostics`] counters and finite-value checks
+//! - [`guards`] run-time stability guards (penetration, compression, clumping)
 //! - [`error`] error types
 
 pub mod corrections;
@@ -30,6 +31,7 @@ pub mod diagnostics;
 pub mod eos;
 pub mod equations;
 pub mod error;
+pub mod guards;
 pub mod integrator;
 pub mod kernel;
 pub mod neighbours;

@@ -65,8 +65,13 @@ pub struct Csr {
 }
 
 impl Csr {
+    /// Row q; a list that was never built (e.g. fluid-wall pairs in a
+    /// scene without walls, which allocates nothing) has empty rows.
     #[inline]
     pub fn row(&self, q: usize) -> &[u32] {
+        if self.offsets.is_empty() {
+            return &[];
+        }
         &self.indices[self.offsets[q]..self.offsets[q + 1]]
     }
     pub fn rows(&self) -> usize {
@@ -316,9 +321,6 @@ impl<const D: usize> NeighbourLists<D> {
             self.wall_fluid.build(n_wall, |w, out| {
                 fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out)
             });
-        } else {
-            self.fluid_wall.build(n_fluid, |_, _| {});
-            self.wall_fluid.build(0, |_, _| {});
         }
     }
 

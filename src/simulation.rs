@@ -6,6 +6,7 @@ use crate::diagnostics::{Counters, FieldCheck};
 use crate::eos::Tait;
 use crate::equations::{FluidRatesPass, GravityPass};
 use crate::error::SimError;
+use crate::guards::{GuardCounters, GuardLimits, Warning};
 use crate::integrator::{stable_time_step, StepStart, TimeStep};
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
@@ -18,6 +19,7 @@ use crate::surface_tension::{
 };
 use crate::walls::WallStatePass;
 use crate::xsph::XsphPass;
+use std::time::Instant;
 
 /// Neighbour search as a pass (first in every evaluation).
 struct NeighbourPass;
@@ -39,19 +41,20 @@ impl<const D: usize> Pass<D> for NeighbourPass {
 /// Pick the monomorphised fluid-rates loop for the switches.
 fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     flux: F,
+    walls: bool,
     visc: bool,
     energy: bool,
     kgc: bool,
 ) -> Box<dyn Pass<D>> {
     match (visc, energy, kgc) {
-        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux }),
-        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux }),
-        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux }),
-        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux }),
-        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux }),
-        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux }),
-        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux }),
-        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux }),
+        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux, walls }),
+        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux, walls }),
+        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux, walls }),
+        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux, walls }),
+        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux, walls }),
+        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux, walls }),
+        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux, walls }),
+        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux, walls }),
     }
 }
 
@@ -64,6 +67,10 @@ pub struct Simulation<const D: usize> {
     pub last_step: TimeStep,
     /// Acoustic dt at t = 0, the reference of the collapse guard.
     pub dt0_acoustic: f64,
+    pub guard_limits: GuardLimits,
+    pub guard_counters: GuardCounters,
+    /// Guard warnings not yet collected by the caller.
+    pub warnings: Vec<Warning>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -159,12 +166,14 @@ impl<const D: usize> Simulation<D> {
         match ph.formulation {
             Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(
                 ClassicFlux,
+                has_walls,
                 visc,
                 ph.energy,
                 ph.gradient_correction,
             )),
             Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(
                 riemann,
+                has_walls,
                 visc,
                 ph.energy,
                 ph.gradient_correction,
@@ -221,6 +230,9 @@ impl<const D: usize> Simulation<D> {
             dt: ts.dt,
             last_step: ts,
             dt0_acoustic: ts.acoustic,
+            guard_limits: GuardLimits::default(),
+            guard_counters: GuardCounters::default(),
+            warnings: Vec::new(),
         };
         // one evaluation so that wall pressures, rates and dt are meaningful at t = 0
         sim.pipeline.evaluate(&mut sim.ctx)?;
@@ -289,30 +301,43 @@ impl<const D: usize> Simulation<D> {
 
     fn try_step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
-        let t0 = std::time::Instant::now();
         self.pipeline.evaluate(&mut self.ctx)?;
         self.check_rates("rates at t_n")?;
+        let t0 = Instant::now();
         self.start.advance(&mut self.ctx, 0.5 * dt);
+        self.pipeline
+            .record("integrate", t0.elapsed().as_secs_f64());
         self.pipeline.evaluate(&mut self.ctx)?;
         self.check_rates("rates at t_n+1/2")?;
+        let t0 = Instant::now();
         self.start.advance(&mut self.ctx, dt);
+        self.pipeline
+            .record("integrate", t0.elapsed().as_secs_f64());
         self.check_state("midpoint update")?;
-        let _ = t0;
         self.ctx.time += dt;
         self.ctx.step += 1;
-        let t1 = std::time::Instant::now();
-        if let Err(e) = self.pipeline.after_step(&mut self.ctx) {
+        let r = self.finish_step();
+        if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
-            return Err(e);
         }
-        if let Err(e) = self.check_state("post-step") {
-            self.ctx.time -= dt;
-            self.ctx.step -= 1;
-            return Err(e);
-        }
-        let _ = t1;
+        r
+    }
+
+    /// Post-step passes, guards and the next dt; the step counters are
+    /// already advanced (the caller undoes them on error).
+    fn finish_step(&mut self) -> Result<(), SimError> {
+        self.pipeline.after_step(&mut self.ctx)?;
+        self.check_state("post-step")?;
+        let t0 = Instant::now();
+        let mut warnings = Vec::new();
+        let mut counters = self.guard_counters.clone();
+        crate::guards::check(&self.ctx, &self.guard_limits, &mut counters, &mut warnings)?;
+        self.pipeline.record("guards", t0.elapsed().as_secs_f64());
+        let t0 = Instant::now();
         let ts = stable_time_step(&self.ctx, true);
+        self.pipeline
+            .record("time_step", t0.elapsed().as_secs_f64());
         if ts.dt < 1e-3 * self.dt0_acoustic {
             let id = self
                 .ctx
@@ -321,11 +346,9 @@ impl<const D: usize> Simulation<D> {
                 .get(ts.particle)
                 .copied()
                 .unwrap_or(0);
-            self.ctx.time -= dt;
-            self.ctx.step -= 1;
             return Err(SimError::Stability {
                 hazard: "time-step collapse".into(),
-                step: self.ctx.step + 1,
+                step: self.ctx.step,
                 message: format!(
                     "dt = {:.3e} s fell below 1e-3 of the initial acoustic dt {:.3e} s; limiting criterion: {} at particle id {id}",
                     ts.dt,
@@ -334,6 +357,8 @@ impl<const D: usize> Simulation<D> {
                 ),
             });
         }
+        self.guard_counters = counters;
+        self.warnings.extend(warnings);
         self.dt = ts.dt;
         self.last_step = ts;
         Ok(())
@@ -358,6 +383,37 @@ impl<const D: usize> Simulation<D> {
             n += 1;
         }
         Ok(n)
+    }
+
+    /// Overwrite the dynamic state (restart from a checkpoint). Lengths are
+    /// checked by the caller; buffers are written in place.
+    #[allow(clippy::too_many_arguments)]
+    pub fn restore_state(
+        &mut self,
+        positions: &[Vector<D>],
+        velocities: &[Vector<D>],
+        densities: &[f64],
+        pressures: &[f64],
+        energies: &[f64],
+        time: f64,
+        steps: u64,
+        dt: f64,
+        dt0_acoustic: f64,
+        counters: [u64; 4],
+    ) {
+        let p = &mut self.ctx.particles;
+        p.positions.copy_from_slice(positions);
+        p.velocities.copy_from_slice(velocities);
+        p.densities.copy_from_slice(densities);
+        p.pressures.copy_from_slice(pressures);
+        if !p.energies.is_empty() {
+            p.energies.copy_from_slice(energies);
+        }
+        self.ctx.time = time;
+        self.ctx.step = steps;
+        self.dt = dt;
+        self.dt0_acoustic = dt0_acoustic;
+        self.ctx.counters.restore(counters);
     }
 
     /// Copy new velocities into the fluid (validated by the caller).

@@ -10,7 +10,7 @@ Quick start::
 
 from ._core import DivergenceError, SceneError, StabilityError, __version__, get_num_threads, set_num_threads
 from .scene import Physics, Scene
-from .simulation import Simulation
+from .simulation import CheckpointError, Simulation, StabilityWarning
 from . import scenes  # noqa: E402
 from . import analysis  # noqa: E402
 
@@ -21,6 +21,8 @@ __all__ = [
     "SceneError",
     "DivergenceError",
     "StabilityError",
+    "StabilityWarning",
+    "CheckpointError",
     "set_num_threads",
     "get_num_threads",
     "scenes",

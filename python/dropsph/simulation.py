@@ -2,13 +2,32 @@
 
 from __future__ import annotations
 
+import io
+import json
 import math
+import os
+import tempfile
+import time as _time
+import warnings
+import zipfile
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
-from .scene import Scene
+from .scene import Physics, Scene
+
+CHECKPOINT_FORMAT = "dropsph-checkpoint"
+CHECKPOINT_VERSION = 1
+
+
+class StabilityWarning(UserWarning):
+    """A stability guard saw a hazard that is not (yet) fatal: compression
+    above 5 %, particles closer than 0.4 dx (PHYSICS.md 12)."""
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file is missing, corrupt, truncated or of another version."""
 
 
 class Simulation:
@@ -34,18 +53,31 @@ class Simulation:
         self._probes: Dict[str, Dict[str, Any]] = {}
         self._probe_interval: Optional[float] = None
         self._next_sample = 0.0
+        self._probe_seconds = 0.0
+        self._probe_calls = 0
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
         """Advance ``n`` steps (GIL released; Ctrl-C honoured between steps)."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"n: must be a non-negative int, got {n!r}")
-        if not self._probes:
-            self._engine.step(int(n))
-            return
-        for _ in range(int(n)):
-            self._engine.step(1)
-            self._maybe_sample()
+        try:
+            if not self._probes:
+                self._engine.step(int(n))
+                return
+            for _ in range(int(n)):
+                self._engine.step(1)
+                self._maybe_sample()
+        finally:
+            self._emit_warnings()
+
+    def _emit_warnings(self) -> None:
+        # one Python warning per hazard per call; the counts are in diagnostics()
+        seen = set()
+        for hazard, step, message in self._engine.take_warnings():
+            if hazard not in seen:
+                seen.add(hazard)
+                warnings.warn(f"step {step}: {message}", StabilityWarning, stacklevel=3)
 
     def run(self, t_end: float, progress: bool = False, max_steps: Optional[int] = None) -> int:
         """Step until ``time >= t_end`` (s); returns the number of steps.
@@ -87,6 +119,7 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
+            self._emit_warnings()
         return taken
 
     # ---------------------------------------------------------------- state
@@ -153,16 +186,30 @@ class Simulation:
         self._engine.set_velocities(np.ascontiguousarray(a, dtype=np.float64))
 
     # ---------------------------------------------------------- introspection
-    def timings(self) -> Dict[str, Tuple[float, int]]:
-        """``{pass_name: (seconds, calls)}`` accumulated since construction."""
-        return dict(self._engine.timings())
-
     def reset_timings(self) -> None:
         self._engine.reset_timings()
 
+    def timings(self) -> Dict[str, Tuple[float, int]]:  # noqa: F811 - documented above
+        """``{pass_name: (seconds, calls)}`` accumulated since construction
+        (rate passes, post-step passes, integrator stages, and ``probes``
+        when probes are recorded)."""
+        t = dict(self._engine.timings())
+        if self._probes:
+            t["probes"] = (self._probe_seconds, self._probe_calls)
+        return t
+
     def passes(self) -> List[Tuple[str, List[str]]]:
         """The passes this scene runs, in order, each with the effects it computes."""
-        return [(n, list(e)) for n, e in self._engine.passes()]
+        p = [(n, list(e)) for n, e in self._engine.passes()]
+        if self._probes:
+            p.append(("probes", ["probes"]))
+        return p
+
+    def set_guard_limits(self, **limits: float) -> None:
+        """Change stability-guard thresholds: ``penetration`` (dx),
+        ``compression_warn``/``compression_error`` (fraction of rho0),
+        ``pair_distance_warn``/``pair_distance_error`` (dx)."""
+        self._engine.set_guard_limits(**limits)
 
     def diagnostics(self) -> Dict[str, Any]:
         """Hazard counters and time-step information."""
@@ -233,16 +280,132 @@ class Simulation:
         if self.time + 1e-15 >= self._next_sample:
             from .analysis import interpolate
 
+            t0 = _time.perf_counter()
+            self._probe_calls += 1
             for pr in self._probes.values():
                 v = interpolate(self, pr["point"], pr["quantity"], pr["particles"], pr["min_support"])
                 pr["t"].append(self.time)
                 pr["v"].append(v)
             while self._next_sample <= self.time + 1e-15:
                 self._next_sample += self._probe_interval
+            self._probe_seconds += _time.perf_counter() - t0
 
     def probes(self) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
         """``{name: (times in s, values)}`` recorded so far."""
         return {k: (np.asarray(p["t"]), np.asarray(p["v"])) for k, p in self._probes.items()}
 
+    # ------------------------------------------------------------ checkpoints
+    def save(self, path: "os.PathLike[str] | str") -> None:
+        """Write the full state (scene, physics, particles, time, steps, dt,
+        counters, probe histories) to exactly ``path`` (npz format, no
+        extension appended). Atomic: a temporary file is renamed over
+        ``path``, so an interrupted save leaves any previous file intact."""
+        path = os.fspath(path)
+        sc = self.scene
+        dt0, counters = self._engine.checkpoint_extras()
+        energies = self.energies
+        header = dict(
+            format=CHECKPOINT_FORMAT, version=CHECKPOINT_VERSION, dropsph=_core.__version__,
+            dim=sc.dim, dx=sc.dx, smoothing_ratio=sc.smoothing_ratio, kernel=sc.kernel,
+            rest_density=sc.rest_density, physics=sc.physics.to_dict(), name=sc.name,
+            periodic=sc.periodic, domain=None if sc.domain is None else [list(map(float, sc.domain[0])), list(map(float, sc.domain[1]))],
+            meta=_jsonable(sc.meta), time=self.time, steps=self.steps, dt=self.dt, dt0_acoustic=dt0,
+            counters=[int(c) for c in counters],
+            probes={k: dict(point=list(map(float, p["point"])), quantity=p["quantity"], particles=p["particles"],
+                            min_support=p["min_support"], t=list(map(float, p["t"])), v=list(map(float, p["v"])))
+                    for k, p in self._probes.items()},
+            probe_interval=self._probe_interval, next_sample=self._next_sample,
+        )
+        arrays = dict(
+            header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
+            fluid_positions=sc.fluid_positions, fluid_velocities=sc.fluid_velocities,
+            fluid_densities=sc.fluid_densities, fluid_masses=sc.fluid_masses, wall_positions=sc.wall_positions,
+            positions=np.array(self.positions), velocities=np.array(self.velocities),
+            densities=np.array(self.densities), pressures=np.array(self.pressures),
+            energies=np.zeros(0) if energies is None else np.array(energies),
+        )
+        directory = os.path.dirname(os.path.abspath(path))
+        fd, tmp = tempfile.mkstemp(prefix=".dropsph-", suffix=".tmp", dir=directory)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                np.savez(f, **arrays)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+
+    @classmethod
+    def load(cls, path: "os.PathLike[str] | str") -> "Simulation":
+        """Restore a simulation saved with :meth:`save`; it continues bitwise
+        identically to the uninterrupted run. Raises :class:`CheckpointError`
+        for a missing, corrupt, truncated or version-mismatched file."""
+        path = os.fspath(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except FileNotFoundError:
+            raise CheckpointError(f"{path}: no such checkpoint file") from None
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
+            raise CheckpointError(f"{path}: not a readable dropsph checkpoint (corrupt or truncated: {exc})") from None
+        try:
+            header = json.loads(bytes(data["header"]).decode())
+        except Exception:
+            raise CheckpointError(f"{path}: checkpoint header missing or corrupt") from None
+        if header.get("format") != CHECKPOINT_FORMAT:
+            raise CheckpointError(f"{path}: not a dropsph checkpoint")
+        if header.get("version") != CHECKPOINT_VERSION:
+            raise CheckpointError(
+                f"{path}: checkpoint format version {header.get('version')} but this dropsph reads version {CHECKPOINT_VERSION}"
+            )
+        needed = ("fluid_positions", "fluid_velocities", "fluid_densities", "fluid_masses", "wall_positions",
+                  "positions", "velocities", "densities", "pressures", "energies")
+        missing = [k for k in needed if k not in data]
+        if missing:
+            raise CheckpointError(f"{path}: checkpoint lacks {', '.join(missing)}")
+        dom = header["domain"]
+        scene = Scene(
+            header["dim"], header["dx"], data["fluid_positions"], data["fluid_velocities"], data["fluid_densities"],
+            data["fluid_masses"], data["wall_positions"], header["smoothing_ratio"], header["kernel"],
+            header["rest_density"], Physics(**header["physics"]), None if dom is None else (dom[0], dom[1]),
+            header["periodic"], header["name"], header["meta"],
+        )
+        sim = cls(scene)
+        try:
+            sim._engine.restore_state(
+                np.ascontiguousarray(data["positions"], dtype=np.float64),
+                np.ascontiguousarray(data["velocities"], dtype=np.float64),
+                np.ascontiguousarray(data["densities"], dtype=np.float64),
+                np.ascontiguousarray(data["pressures"], dtype=np.float64),
+                np.ascontiguousarray(data["energies"], dtype=np.float64),
+                float(header["time"]), int(header["steps"]), float(header["dt"]), float(header["dt0_acoustic"]),
+                [int(c) for c in header["counters"]],
+            )
+        except _core.SceneError as exc:
+            raise CheckpointError(f"{path}: {exc}") from None
+        sim._probe_interval = header["probe_interval"]
+        sim._next_sample = header["next_sample"]
+        for k, p in header["probes"].items():
+            sim._probes[k] = dict(point=np.asarray(p["point"]), quantity=p["quantity"], particles=p["particles"],
+                                  min_support=p["min_support"], t=list(p["t"]), v=list(p["v"]))
+        return sim
+
     def __repr__(self) -> str:
         return f"Simulation({self.scene.name!r}, t={self.time:.4e} s, steps={self.steps}, particles={self.n_particles})"
+
+
+def _jsonable(obj: Any) -> Any:
+    """Scene meta as JSON (numpy arrays and scalars become lists and floats)."""
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return str(obj)
+    return obj

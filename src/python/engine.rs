@@ -33,12 +33,27 @@ macro_rules! with_sim {
 /// follows RAYON_NUM_THREADS.
 static POOL: Mutex<Option<Arc<rayon::ThreadPool>>> = Mutex::new(None);
 
-fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    let pool = POOL.lock().unwrap().clone();
-    match pool {
+/// Run `f` on the configured pool. A panic inside the core is caught here
+/// and returned as an error message, so it never crosses into Python as a
+/// crash.
+fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T, String> {
+    let pool = POOL.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || match pool {
         Some(p) => p.install(f),
         None => f(),
-    }
+    }));
+    r.map_err(|e| {
+        e.downcast_ref::<String>()
+            .cloned()
+            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into())
+    })
+}
+
+fn internal(msg: String) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!(
+        "dropsph internal error (please report): {msg}"
+    ))
 }
 
 /// Set the number of worker threads used by every simulation.
@@ -213,6 +228,7 @@ impl Engine {
                 )?;
                 Inner::D2(Box::new(
                     py.detach(|| in_pool(|| Simulation::new(sc)))
+                        .map_err(internal)?
                         .map_err(|e| to_pyerr(py, e))?,
                 ))
             }
@@ -233,6 +249,7 @@ impl Engine {
                 )?;
                 Inner::D3(Box::new(
                     py.detach(|| in_pool(|| Simulation::new(sc)))
+                        .map_err(internal)?
                         .map_err(|e| to_pyerr(py, e))?,
                 ))
             }
@@ -247,7 +264,7 @@ impl Engine {
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         for _ in 0..n {
             let r = py.detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.step())));
-            r.map_err(|e| to_pyerr(py, e))?;
+            r.map_err(internal)?.map_err(|e| to_pyerr(py, e))?;
             py.check_signals()?;
         }
         Ok(())
@@ -266,6 +283,7 @@ impl Engine {
             let chunk = (max_steps - done).min(16);
             let n = py
                 .detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.run_until(t_end, chunk))))
+                .map_err(internal)?
                 .map_err(|e| to_pyerr(py, e))?;
             done += n;
             py.check_signals()?;
@@ -451,8 +469,121 @@ impl Engine {
             d.set_item("dt_acoustic", s.last_step.acoustic)?;
             d.set_item("fluid_fluid_pairs", s.ctx.neighbours.fluid_fluid.total())?;
             d.set_item("fluid_wall_pairs", s.ctx.neighbours.fluid_wall.total())?;
+            let g = &s.guard_counters;
+            d.set_item("max_compression", g.max_compression)?;
+            d.set_item("min_pair_distance_dx", g.min_pair_distance)?;
+            d.set_item("compression_warnings", g.compression_warnings)?;
+            d.set_item("pair_distance_warnings", g.pair_distance_warnings)?;
         });
         Ok(d)
+    }
+
+    /// Guard warnings since the last call: [(hazard, step, message)].
+    fn take_warnings(&mut self) -> Vec<(&'static str, u64, String)> {
+        with_sim!(&mut self.inner, s => s.warnings.drain(..).map(|w| (w.hazard, w.step, w.message)).collect())
+    }
+
+    /// Guard thresholds: penetration (dx), compression warn/error
+    /// (fraction of rho0), pair distance warn/error (dx).
+    #[pyo3(signature = (penetration=None, compression_warn=None, compression_error=None, pair_distance_warn=None, pair_distance_error=None))]
+    fn set_guard_limits(
+        &mut self,
+        penetration: Option<f64>,
+        compression_warn: Option<f64>,
+        compression_error: Option<f64>,
+        pair_distance_warn: Option<f64>,
+        pair_distance_error: Option<f64>,
+    ) -> PyResult<()> {
+        for (name, v) in [
+            ("penetration", penetration),
+            ("compression_warn", compression_warn),
+            ("compression_error", compression_error),
+            ("pair_distance_warn", pair_distance_warn),
+            ("pair_distance_error", pair_distance_error),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(scene_err(
+                        name,
+                        format!("must be a finite number >= 0, got {v}"),
+                    ));
+                }
+            }
+        }
+        with_sim!(&mut self.inner, s => {
+            let l = &mut s.guard_limits;
+            if let Some(v) = penetration { l.penetration = v; }
+            if let Some(v) = compression_warn { l.compression_warn = v; }
+            if let Some(v) = compression_error { l.compression_error = v; }
+            if let Some(v) = pair_distance_warn { l.pair_distance_warn = v; }
+            if let Some(v) = pair_distance_error { l.pair_distance_error = v; }
+        });
+        Ok(())
+    }
+
+    /// Internal: (dt0_acoustic, counters) for checkpoints.
+    fn checkpoint_extras(&self) -> (f64, Vec<u64>) {
+        with_sim!(&self.inner, s => (s.dt0_acoustic, s.ctx.counters.snapshot().to_vec()))
+    }
+
+    /// Internal: overwrite the dynamic state from a checkpoint.
+    #[allow(clippy::too_many_arguments)]
+    fn restore_state(
+        &mut self,
+        positions: PyReadonlyArray2<'_, f64>,
+        velocities: PyReadonlyArray2<'_, f64>,
+        densities: PyReadonlyArray1<'_, f64>,
+        pressures: PyReadonlyArray1<'_, f64>,
+        energies: PyReadonlyArray1<'_, f64>,
+        time: f64,
+        steps: u64,
+        dt: f64,
+        dt0_acoustic: f64,
+        counters: Vec<u64>,
+    ) -> PyResult<()> {
+        let n = self.n_particles();
+        let dim = self.dim();
+        if positions.shape() != [n, dim] || velocities.shape() != [n, dim] {
+            return Err(scene_err(
+                "checkpoint",
+                format!("particle arrays do not match the scene ({n} particles, {dim}D)"),
+            ));
+        }
+        if densities.len() != n || pressures.len() != n || counters.len() != 4 {
+            return Err(scene_err(
+                "checkpoint",
+                "scalar arrays do not match the scene",
+            ));
+        }
+        let c = [counters[0], counters[1], counters[2], counters[3]];
+        let (rho, p, e) = (
+            densities.as_array().to_vec(),
+            pressures.as_array().to_vec(),
+            energies.as_array().to_vec(),
+        );
+        match &mut self.inner {
+            Inner::D2(s) => {
+                if !e.is_empty() && e.len() != n {
+                    return Err(scene_err("checkpoint", "energies do not match"));
+                }
+                let (x, v) = (
+                    vectors::<2>("positions", &positions)?,
+                    vectors::<2>("velocities", &velocities)?,
+                );
+                s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
+            }
+            Inner::D3(s) => {
+                if !e.is_empty() && e.len() != n {
+                    return Err(scene_err("checkpoint", "energies do not match"));
+                }
+                let (x, v) = (
+                    vectors::<3>("positions", &positions)?,
+                    vectors::<3>("velocities", &velocities)?,
+                );
+                s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
+            }
+        }
+        Ok(())
     }
 
     fn kinetic_energy(&self) -> f64 {

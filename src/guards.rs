@@ -1,0 +1,208 @@
+//! Run-time stability guards (PHYSICS.md section 12), checked after every
+//! completed step: wall penetration, excess compression and the minimum
+//! pair distance. Each is one cheap pass over data the step already has
+//! (the neighbour lists of the last evaluation); each either records a
+//! warning or fails the step, which the simulation then rolls back.
+
+use crate::error::SimError;
+use crate::pipeline::Context;
+use rayon::prelude::*;
+
+/// Thresholds, relative to dx or rho0.
+#[derive(Clone, Debug)]
+pub struct GuardLimits {
+    /// Fluid closer than this many dx to a wall particle has penetrated.
+    pub penetration: f64,
+    pub compression_warn: f64,
+    pub compression_error: f64,
+    pub pair_distance_warn: f64,
+    pub pair_distance_error: f64,
+}
+
+impl Default for GuardLimits {
+    fn default() -> Self {
+        Self {
+            penetration: 0.5,
+            compression_warn: 0.05,
+            compression_error: 0.30,
+            pair_distance_warn: 0.4,
+            pair_distance_error: 0.1,
+        }
+    }
+}
+
+/// A warning raised by a guard (drained by the caller).
+#[derive(Clone, Debug)]
+pub struct Warning {
+    pub hazard: &'static str,
+    pub step: u64,
+    pub message: String,
+}
+
+/// Per-hazard warning counts (cumulative).
+#[derive(Clone, Debug, Default)]
+pub struct GuardCounters {
+    pub compression_warnings: u64,
+    pub pair_distance_warnings: u64,
+    pub min_pair_distance: f64,
+    pub max_compression: f64,
+}
+
+const MAX_IDS: usize = 10;
+
+impl<const D: usize> Context<D> {
+    fn id_list(&self, idx: &[usize]) -> String {
+        let s: Vec<String> = idx
+            .iter()
+            .take(MAX_IDS)
+            .map(|&i| self.particles.ids[i].to_string())
+            .collect();
+        if idx.len() > MAX_IDS {
+            format!("{} ...", s.join(", "))
+        } else {
+            s.join(", ")
+        }
+    }
+}
+
+/// Run all guards on the state after a step.
+pub fn check<const D: usize>(
+    ctx: &Context<D>,
+    limits: &GuardLimits,
+    counters: &mut GuardCounters,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), SimError> {
+    let nf = ctx.particles.n_fluid;
+    let p = &ctx.particles;
+    let nl = &ctx.neighbours;
+    let dx = ctx.params.dx;
+    let step = ctx.step;
+
+    // wall penetration: fluid within `penetration` dx of a wall particle
+    if p.n_wall() > 0 {
+        let lim2 = (limits.penetration * dx).powi(2);
+        let bad: Vec<usize> = (0..nf)
+            .into_par_iter()
+            .filter(|&i| {
+                nl.fluid_wall.row(i).iter().any(|&w| {
+                    nl.domain
+                        .displacement(&p.positions[i], &p.positions[w as usize])
+                        .norm_squared()
+                        < lim2
+                })
+            })
+            .collect();
+        if !bad.is_empty() {
+            return Err(SimError::Stability {
+                hazard: "wall penetration".into(),
+                step,
+                message: format!(
+                    "{} fluid particle(s) came closer than {} dx to a wall particle (ids {}); \
+                     likely causes: dt too large (lower cfl), sound speed too low for the impact speed, \
+                     or too few wall layers",
+                    bad.len(),
+                    limits.penetration,
+                    ctx.id_list(&bad)
+                ),
+            });
+        }
+    }
+
+    // compression |rho/rho0 - 1|
+    let rho0 = ctx.eos.rest_density;
+    let (imax, cmax) = p.densities[..nf]
+        .par_iter()
+        .enumerate()
+        .map(|(i, &r)| (i, (r / rho0 - 1.0).abs()))
+        .reduce(
+            || (0, 0.0),
+            |a, b| {
+                if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
+    counters.max_compression = counters.max_compression.max(cmax);
+    if cmax > limits.compression_error {
+        return Err(SimError::Stability {
+            hazard: "excess compression".into(),
+            step,
+            message: format!(
+                "density of particle id {} deviates {:.1}% from rest (limit {:.0}%); the weakly \
+                 compressible assumption fails: raise the sound speed",
+                p.ids[imax],
+                100.0 * cmax,
+                100.0 * limits.compression_error
+            ),
+        });
+    }
+    if cmax > limits.compression_warn {
+        counters.compression_warnings += 1;
+        warnings.push(Warning {
+            hazard: "compression",
+            step,
+            message: format!(
+                "density of particle id {} deviates {:.1}% from rest (warning above {:.0}%)",
+                p.ids[imax],
+                100.0 * cmax,
+                100.0 * limits.compression_warn
+            ),
+        });
+    }
+
+    // minimum fluid pair distance
+    let (pair, rmin) = (0..nf)
+        .into_par_iter()
+        .map(|i| {
+            let mut best = (i, usize::MAX, f64::INFINITY);
+            for &j in nl.fluid_fluid.row(i) {
+                let r = nl
+                    .domain
+                    .displacement(&p.positions[i], &p.positions[j as usize])
+                    .norm();
+                if r < best.2 {
+                    best = (i, j as usize, r);
+                }
+            }
+            best
+        })
+        .map(|(i, j, r)| ((i, j), r))
+        .reduce(
+            || ((0, usize::MAX), f64::INFINITY),
+            |a, b| if b.1 < a.1 { b } else { a },
+        );
+    if rmin.is_finite() {
+        let rel = rmin / dx;
+        counters.min_pair_distance = if counters.min_pair_distance == 0.0 {
+            rel
+        } else {
+            counters.min_pair_distance.min(rel)
+        };
+        let ids = format!("{} and {}", p.ids[pair.0], p.ids[pair.1]);
+        if rel < limits.pair_distance_error {
+            return Err(SimError::Stability {
+                hazard: "particle clumping".into(),
+                step,
+                message: format!(
+                    "particles {ids} are {rel:.3} dx apart (error below {} dx): tensile instability \
+                     or pairing; try the Wendland kernel, the Riemann formulation or a higher sound speed",
+                    limits.pair_distance_error
+                ),
+            });
+        }
+        if rel < limits.pair_distance_warn {
+            counters.pair_distance_warnings += 1;
+            warnings.push(Warning {
+                hazard: "pair distance",
+                step,
+                message: format!(
+                    "particles {ids} are {rel:.3} dx apart (warning below {} dx)",
+                    limits.pair_distance_warn
+                ),
+            });
+        }
+    }
+    Ok(())
+}
