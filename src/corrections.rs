@@ -112,10 +112,12 @@ pub fn moment_matrix<const D: usize>(
 ) -> (Matrix<D>, usize) {
     let mut m = Matrix::<D>::zeros();
     let mut n = 0;
+    let support = kernel.support();
     for (xj, vj) in neighbours {
         let x_ij = dom.displacement(xi, &xj);
         let r = x_ij.norm();
-        if r < 1e-6 * kernel.h {
+        // lists may hold pairs out to support + skin
+        if r < 1e-6 * kernel.h || r >= support {
             continue;
         }
         let grad = x_ij * kernel.dw_over_r(r);

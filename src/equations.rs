@@ -20,6 +20,8 @@ pub struct FluidRatesPass<F, const VISC: bool, const ENERGY: bool, const KGC: bo
     /// The scene has walls (only for `effects`: without walls the wall
     /// rows are empty and cost nothing).
     pub walls: bool,
+    /// Monaghan artificial pressure is on (only for `effects`).
+    pub tensile: bool,
 }
 
 struct Out<const D: usize> {
@@ -44,8 +46,11 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
         let prm = &ctx.params;
         let h = kernel.h;
         let min_r2 = (1e-6 * h) * (1e-6 * h);
+        let max_r2 = kernel.support() * kernel.support();
         let av = prm.av_alpha > 0.0 || prm.av_beta > 0.0;
         let mu2 = 2.0 * prm.viscosity;
+        let tensile = prm.tensile_correction > 0.0;
+        let inv_w_dx = if tensile { 1.0 / kernel.w(prm.dx) } else { 0.0 };
 
         let xi = p.positions[i];
         let si = SideState {
@@ -71,6 +76,9 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
             let j = j as usize;
             let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
             let r2 = x_ij.norm_squared();
+            if r2 >= max_r2 {
+                continue;
+            }
             if r2 < min_r2 {
                 out.coincident += 1;
                 continue;
@@ -112,8 +120,26 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
             } else {
                 0.0
             };
+            // Monaghan 2000 artificial pressure against clumping (off: 0)
+            let tc = if tensile {
+                let ri = if si.p < 0.0 {
+                    -prm.tensile_correction * si.p / (si.rho * si.rho)
+                } else {
+                    0.01 * si.p / (si.rho * si.rho)
+                };
+                let rj = if sj.p < 0.0 {
+                    -prm.tensile_correction * sj.p / (rho_j * rho_j)
+                } else {
+                    0.01 * sj.p / (rho_j * rho_j)
+                };
+                let f = kernel.w(r) * inv_w_dx;
+                let f2 = f * f;
+                (ri + rj) * f2 * f2
+            } else {
+                0.0
+            };
             out.drho += m_j * fl.cont.dot(&g_tilde);
-            out.acc -= g_bar * (m_j * (fl.press + pi));
+            out.acc -= g_bar * (m_j * (fl.press + pi + tc));
             if ENERGY {
                 out.de += m_j * (fl.press + pi) * fl.work.dot(&g_bar);
             }
@@ -132,6 +158,9 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
             let w = w as usize;
             let x_ij = nl.domain.displacement(&xi, &p.positions[w]);
             let r2 = x_ij.norm_squared();
+            if r2 >= max_r2 {
+                continue;
+            }
             if r2 < min_r2 {
                 out.coincident += 1;
                 continue;
@@ -207,6 +236,9 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
         if self.walls {
             e.push("walls");
+        }
+        if self.tensile {
+            e.push("tensile_correction");
         }
         e
     }

@@ -11,7 +11,7 @@ use rayon::prelude::*;
 /// Thresholds, relative to dx or rho0.
 #[derive(Clone, Debug)]
 pub struct GuardLimits {
-    /// Fluid closer than this many dx to a wall particle has penetrated.
+    /// Fluid deeper than this many dx below the wall surface has penetrated.
     pub penetration: f64,
     pub compression_warn: f64,
     pub compression_error: f64,
@@ -65,6 +65,37 @@ impl<const D: usize> Context<D> {
     }
 }
 
+/// The smallest wall kernel sum sum_w V_w W over points `depth` dx below
+/// the surface of a flat, thick wall on the dx lattice (over lateral offsets
+/// of 0, 1/4 and 1/2 dx): the threshold of the penetration test.
+pub fn flat_wall_sum<const D: usize>(kernel: &crate::kernel::Kernel, dx: f64, depth: f64) -> f64 {
+    let n = (kernel.support() / dx).ceil() as i64 + 2;
+    let vol = dx.powi(D as i32);
+    let mut best = f64::INFINITY;
+    for off in [0.0, 0.25, 0.5] {
+        let mut s = 0.0;
+        // wall particles at lateral (m + 1/2) dx, height -(k + 1/2) dx; the
+        // point at lateral offset `off` dx and height -depth dx
+        let lateral: Vec<f64> = (-n..n).map(|m| (m as f64 + 0.5 - off) * dx).collect();
+        for k in 0..(2 * n) {
+            let dy = (-(k as f64) - 0.5 + depth) * dx;
+            if D == 2 {
+                for &lx in &lateral {
+                    s += kernel.w((lx * lx + dy * dy).sqrt()) * vol;
+                }
+            } else {
+                for &lx in &lateral {
+                    for &lz in &lateral {
+                        s += kernel.w((lx * lx + lz * lz + dy * dy).sqrt()) * vol;
+                    }
+                }
+            }
+        }
+        best = best.min(s);
+    }
+    best
+}
+
 /// Run all guards on the state after a step.
 pub fn check<const D: usize>(
     ctx: &Context<D>,
@@ -78,18 +109,29 @@ pub fn check<const D: usize>(
     let dx = ctx.params.dx;
     let step = ctx.step;
 
-    // wall penetration: fluid within `penetration` dx of a wall particle
+    // wall penetration: the wall's kernel sum at the particle exceeds that
+    // of a point `penetration` dx below a flat wall surface. The wall sum
+    // depends only on where the particle is relative to the fixed wall
+    // lattice, so this is a depth test that also holds at corners.
     if p.n_wall() > 0 {
-        let lim2 = (limits.penetration * dx).powi(2);
+        let kernel = ctx.kernel;
+        let critical = flat_wall_sum::<D>(&kernel, dx, limits.penetration);
+        let vol = dx.powi(D as i32);
         let bad: Vec<usize> = (0..nf)
             .into_par_iter()
             .filter(|&i| {
-                nl.fluid_wall.row(i).iter().any(|&w| {
-                    nl.domain
-                        .displacement(&p.positions[i], &p.positions[w as usize])
-                        .norm_squared()
-                        < lim2
-                })
+                let s: f64 = nl
+                    .fluid_wall
+                    .row(i)
+                    .iter()
+                    .map(|&w| {
+                        kernel.w(nl
+                            .domain
+                            .displacement(&p.positions[i], &p.positions[w as usize])
+                            .norm())
+                    })
+                    .sum();
+                s * vol > critical
             })
             .collect();
         if !bad.is_empty() {
@@ -97,7 +139,7 @@ pub fn check<const D: usize>(
                 hazard: "wall penetration".into(),
                 step,
                 message: format!(
-                    "{} fluid particle(s) came closer than {} dx to a wall particle (ids {}); \
+                    "{} fluid particle(s) are more than {} dx below the wall surface (ids {}); \
                      likely causes: dt too large (lower cfl), sound speed too low for the impact speed, \
                      or too few wall layers",
                     bad.len(),
@@ -205,4 +247,29 @@ pub fn check<const D: usize>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{Kernel, KernelKind};
+
+    /// The penetration threshold separates a particle in its normal place
+    /// (dx/2 above the surface), and one in a 90-degree corner, from one
+    /// dx/2 below the surface.
+    #[test]
+    fn flat_wall_sum_orders_depths() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let k = Kernel::new(kind, 1.3, 2);
+            let below = flat_wall_sum::<2>(&k, 1.0, 0.5);
+            let surface = flat_wall_sum::<2>(&k, 1.0, 0.0);
+            let normal = flat_wall_sum::<2>(&k, 1.0, -0.5);
+            assert!(
+                normal < surface && surface < below,
+                "{normal} {surface} {below}"
+            );
+            // corner: floor and side wall sums add up, still below threshold
+            assert!(2.0 * normal < below, "corner {} vs {below}", 2.0 * normal);
+        }
+    }
 }

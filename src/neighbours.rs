@@ -276,13 +276,23 @@ impl<const D: usize> CellGrid<D> {
     }
 }
 
-/// The three neighbour relations a rate evaluation needs.
+/// The three neighbour relations a rate evaluation needs, as Verlet lists:
+/// built with radius `radius + skin` and reused until some fluid particle
+/// has moved more than skin/2 since the build, so every pair closer than
+/// `radius` is always listed. Pair loops must still test r < radius (the
+/// kernels and the IIF vanish there anyway).
 #[derive(Clone, Debug)]
 pub struct NeighbourLists<const D: usize> {
+    /// Interaction radius (the kernel support 2h).
     pub radius: f64,
+    pub skin: f64,
     pub domain: Domain<D>,
     fluid_grid: CellGrid<D>,
     wall_grid: CellGrid<D>,
+    /// Positions at the last build (all particles); empty before the first.
+    reference: Vec<Vector<D>>,
+    /// Number of list builds so far.
+    pub builds: u64,
     /// fluid i -> fluid j (j != i)
     pub fluid_fluid: Csr,
     /// fluid i -> wall w (absolute particle indices)
@@ -292,24 +302,81 @@ pub struct NeighbourLists<const D: usize> {
 }
 
 impl<const D: usize> NeighbourLists<D> {
+    /// Exact lists (no skin): rebuilt at every update.
     pub fn new(radius: f64, domain: Domain<D>, positions: &[Vector<D>], n_fluid: usize) -> Self {
-        let mut wall_grid = CellGrid::new(radius, domain);
+        Self::with_skin(radius, 0.0, domain, positions, n_fluid)
+    }
+
+    pub fn with_skin(
+        radius: f64,
+        skin: f64,
+        domain: Domain<D>,
+        positions: &[Vector<D>],
+        n_fluid: usize,
+    ) -> Self {
+        let list_radius = radius + skin;
+        let mut wall_grid = CellGrid::new(list_radius, domain);
         wall_grid.rebuild(positions, n_fluid..positions.len());
         Self {
             radius,
+            skin,
             domain,
-            fluid_grid: CellGrid::new(radius, domain),
+            fluid_grid: CellGrid::new(list_radius, domain),
             wall_grid,
+            reference: Vec::new(),
+            builds: 0,
             fluid_fluid: Csr::default(),
             fluid_wall: Csr::default(),
             wall_fluid: Csr::default(),
         }
     }
 
-    /// Rebuild all lists for the current positions (walls are fixed).
-    pub fn update(&mut self, positions: &[Vector<D>], n_fluid: usize) {
+    /// Largest fluid displacement since the last build.
+    fn max_displacement(&self, positions: &[Vector<D>], n_fluid: usize) -> f64 {
+        let (dom, r) = (&self.domain, &self.reference);
+        positions[..n_fluid]
+            .par_iter()
+            .zip(&r[..n_fluid])
+            .map(|(x, x0)| dom.displacement(x, x0).norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Make the lists valid for `positions`: rebuild only if needed.
+    /// Returns whether a rebuild happened.
+    pub fn update(&mut self, positions: &[Vector<D>], n_fluid: usize) -> bool {
+        if self.skin > 0.0
+            && self.reference.len() == positions.len()
+            && self.max_displacement(positions, n_fluid) <= 0.5 * self.skin
+        {
+            return false;
+        }
+        self.reference.clear();
+        self.reference.extend_from_slice(positions);
+        self.build(n_fluid);
+        true
+    }
+
+    /// The positions of the last build (for checkpoints).
+    pub fn reference(&self) -> &[Vector<D>] {
+        &self.reference
+    }
+
+    /// Rebuild from given reference positions (restart from a checkpoint:
+    /// the lists, and so every summation order, come out as in the
+    /// uninterrupted run).
+    pub fn rebuild_from(&mut self, reference: &[Vector<D>], n_fluid: usize) {
+        self.reference.clear();
+        self.reference.extend_from_slice(reference);
+        self.build(n_fluid);
+    }
+
+    fn build(&mut self, n_fluid: usize) {
+        let positions = &self.reference;
+        self.builds += 1;
         self.fluid_grid.rebuild(positions, 0..n_fluid);
-        let (r, fg, wg) = (self.radius, &self.fluid_grid, &self.wall_grid);
+        let r = self.radius + self.skin;
+        let (fg, wg) = (&self.fluid_grid, &self.wall_grid);
         self.fluid_fluid.build(n_fluid, |i, out| {
             fg.query(positions, &positions[i], r, i as u32, out)
         });
@@ -394,6 +461,42 @@ mod tests {
                 }))
             })
             .collect()
+    }
+
+    /// With a skin, every pair closer than the radius stays listed while no
+    /// particle has moved more than skin/2, and the lists rebuild after.
+    #[test]
+    fn verlet_lists_keep_every_close_pair() {
+        let mut s = 17u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % 1_000_000) as f64 / 1_000_000.0 - 0.5
+        };
+        let mut pos: Vec<Vector<2>> = (0..400).map(|_| Vector::<2>::new(rnd(), rnd())).collect();
+        let (r, skin) = (0.1, 0.02);
+        let dom = Domain::open(Vector::<2>::repeat(-1.0));
+        let mut nl = NeighbourLists::with_skin(r, skin, dom, &pos, 300);
+        assert!(nl.update(&pos, 300));
+        for step in 0..40 {
+            for x in pos.iter_mut().take(300) {
+                *x += Vector::<2>::new(rnd(), rnd()) * 0.004;
+            }
+            let rebuilt = nl.update(&pos, 300);
+            let _ = (step, rebuilt);
+            for i in 0..300 {
+                let want = brute(&pos, &dom, i, 0..300, r);
+                let got = nl.fluid_fluid.row(i);
+                assert!(
+                    want.iter().all(|j| got.contains(j)),
+                    "missing pair at step {step}"
+                );
+                let want = brute(&pos, &dom, i, 300..400, r);
+                assert!(want.iter().all(|j| nl.fluid_wall.row(i).contains(j)));
+            }
+        }
+        assert!(nl.builds > 1 && nl.builds < 40, "builds {}", nl.builds);
     }
 
     proptest! {

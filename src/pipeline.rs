@@ -46,6 +46,9 @@ pub struct Params<const D: usize> {
     /// Remove the hydrostatic part of p_i - p_j from the Riemann diffusion
     /// (see `riemann::star_state_balanced`).
     pub hydrostatic_balance: bool,
+    /// Monaghan 2000 artificial-pressure coefficient for negative
+    /// pressures (0 = off).
+    pub tensile_correction: f64,
 }
 
 /// Per-particle rates of change written by the rate passes.

@@ -57,6 +57,8 @@ pub struct PhysicsConfig {
     pub integrator: IntegratorKind,
     /// Well-balanced Riemann diffusion under gravity (default on).
     pub hydrostatic_balance: bool,
+    /// Monaghan 2000 artificial pressure coefficient (0 = off, 0.2 typical).
+    pub tensile_correction: f64,
 }
 
 impl Default for PhysicsConfig {
@@ -82,6 +84,7 @@ impl Default for PhysicsConfig {
             background_pressure: 0.0,
             integrator: IntegratorKind::Midpoint,
             hydrostatic_balance: true,
+            tensile_correction: 0.0,
         }
     }
 }
@@ -308,6 +311,7 @@ impl<const D: usize> SceneConfig<D> {
             ("artificial_viscosity", ph.artificial_viscosity),
             ("artificial_viscosity_beta", ph.artificial_viscosity_beta),
             ("limiter_eta", ph.limiter_eta),
+            ("tensile_correction", ph.tensile_correction),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(e(name, format!("must be >= 0, got {v}")));
@@ -365,11 +369,11 @@ impl<const D: usize> SceneConfig<D> {
                         format!("axis {a}: need finite lo < hi, got [{}, {}]", lo[a], hi[a]),
                     ));
                 }
-                if self.periodic[a] && hi[a] - lo[a] < 3.0 * 2.0 * self.h() {
+                if self.periodic[a] && hi[a] - lo[a] < 3.0 * 2.3 * self.h() {
                     return Err(e(
                         "periodic",
                         format!(
-                            "axis {a}: the periodic length must be at least 3 kernel supports (6h)"
+                            "axis {a}: the periodic length must be at least 3 neighbour cells (6.9 h)"
                         ),
                     ));
                 }

@@ -42,19 +42,52 @@ impl<const D: usize> Pass<D> for NeighbourPass {
 fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     flux: F,
     walls: bool,
+    tensile: bool,
     visc: bool,
     energy: bool,
     kgc: bool,
 ) -> Box<dyn Pass<D>> {
     match (visc, energy, kgc) {
-        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux, walls }),
-        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux, walls }),
-        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux, walls }),
-        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux, walls }),
-        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux, walls }),
-        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux, walls }),
-        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux, walls }),
-        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux, walls }),
+        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> {
+            flux,
+            walls,
+            tensile,
+        }),
+        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> {
+            flux,
+            walls,
+            tensile,
+        }),
     }
 }
 
@@ -137,9 +170,17 @@ impl<const D: usize> Simulation<D> {
             surface_tension: sigma,
             cfl: ph.cfl,
             hydrostatic_balance: ph.hydrostatic_balance && gravity.norm() > 0.0,
+            tensile_correction: ph.tensile_correction,
         };
         let domain = scene.domain_geometry();
-        let neighbours = NeighbourLists::new(kernel.support(), domain, &particles.positions, nf);
+        // Verlet skin of 15% of the support: lists are rebuilt every few steps
+        let neighbours = NeighbourLists::with_skin(
+            kernel.support(),
+            0.15 * kernel.support(),
+            domain,
+            &particles.positions,
+            nf,
+        );
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
         let rates = Rates {
             drho: vec![0.0; nf],
@@ -167,6 +208,7 @@ impl<const D: usize> Simulation<D> {
             Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(
                 ClassicFlux,
                 has_walls,
+                ph.tensile_correction > 0.0,
                 visc,
                 ph.energy,
                 ph.gradient_correction,
@@ -174,6 +216,7 @@ impl<const D: usize> Simulation<D> {
             Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(
                 riemann,
                 has_walls,
+                ph.tensile_correction > 0.0,
                 visc,
                 ph.energy,
                 ph.gradient_correction,
@@ -414,6 +457,13 @@ impl<const D: usize> Simulation<D> {
         self.dt = dt;
         self.dt0_acoustic = dt0_acoustic;
         self.ctx.counters.restore(counters);
+    }
+
+    /// Rebuild the neighbour lists from the reference positions of a
+    /// checkpoint, so the restarted run sums in the same order.
+    pub fn restore_neighbour_reference(&mut self, reference: &[Vector<D>]) {
+        let nf = self.ctx.particles.n_fluid;
+        self.ctx.neighbours.rebuild_from(reference, nf);
     }
 
     /// Copy new velocities into the fluid (validated by the caller).

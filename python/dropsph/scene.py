@@ -42,6 +42,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "background_pressure": 0.0,
     "integrator": "midpoint",
     "hydrostatic_balance": True,
+    "tensile_correction": 0.0,
 }
 
 _CHOICES = {
@@ -51,7 +52,7 @@ _CHOICES = {
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
-_FLOATS = ("limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
+_FLOATS = ("tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
 
 
 class Physics:
@@ -99,6 +100,9 @@ class Physics:
         Pressure in Pa added to the EOS (Taylor-Green only).
     integrator : {"midpoint"}
         Time integrator.
+    tensile_correction : float
+        Monaghan 2000 artificial-pressure coefficient against clumping at
+        negative pressure (0 = off, 0.2 typical).
     hydrostatic_balance : bool
         Keep the Riemann density diffusion from acting on the hydrostatic
         pressure gradient (well-balanced; default True, only with gravity).

@@ -157,7 +157,9 @@ def dam_break(
     dx : float, optional
         Default a/40.
     physics : Physics, optional
-        Default: Riemann (limited), c0 = 20 sqrt(2 g a).
+        Default: Riemann (limited), c0 = 20 sqrt(2 g a), Monaghan
+        artificial pressure 0.2 (without it the thin surge toe clumps into
+        pairs closer than 0.1 dx, which the stability guard rejects).
     """
     _check_dim(dim)
     a = column_width
@@ -167,7 +169,7 @@ def dam_break(
     _check_positive(column_width=a, column_height=column_height, tank_length=tank_length, dx=dx)
     g = STANDARD_GRAVITY
     c0 = 20 * math.sqrt(2 * g * a)
-    phys = _physics(physics, dict(formulation="riemann", sound_speed=c0), overrides)
+    phys = _physics(physics, dict(formulation="riemann", sound_speed=c0, tensile_correction=0.2), overrides)
     if dim == 2:
         fluid = lattice_block([0, 0], [a, column_height], dx)
         walls = tank_walls(2, [0, 0], [tank_length, column_height + 0.5 * a], dx, wall_layers(smoothing_ratio))

@@ -323,6 +323,7 @@ class Simulation:
             positions=np.array(self.positions), velocities=np.array(self.velocities),
             densities=np.array(self.densities), pressures=np.array(self.pressures),
             energies=np.zeros(0) if energies is None else np.array(energies),
+            neighbour_reference=np.array(self._engine.neighbour_reference()),
         )
         directory = os.path.dirname(os.path.abspath(path))
         fd, tmp = tempfile.mkstemp(prefix=".dropsph-", suffix=".tmp", dir=directory)
@@ -383,6 +384,9 @@ class Simulation:
                 float(header["time"]), int(header["steps"]), float(header["dt"]), float(header["dt0_acoustic"]),
                 [int(c) for c in header["counters"]],
             )
+            ref = data.get("neighbour_reference")
+            if ref is not None and ref.size:
+                sim._engine.restore_neighbour_reference(np.ascontiguousarray(ref, dtype=np.float64))
         except _core.SceneError as exc:
             raise CheckpointError(f"{path}: {exc}") from None
         sim._probe_interval = header["probe_interval"]

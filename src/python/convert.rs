@@ -102,6 +102,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "background_pressure",
     "integrator",
     "hydrostatic_balance",
+    "tensile_correction",
 ];
 
 pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
@@ -166,6 +167,9 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     }
     if let Some(v) = get(d, "gradient_correction")? {
         p.gradient_correction = v;
+    }
+    if let Some(v) = get(d, "tensile_correction")? {
+        p.tensile_correction = v;
     }
     if let Some(v) = get(d, "hydrostatic_balance")? {
         p.hydrostatic_balance = v;

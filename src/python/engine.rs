@@ -526,6 +526,32 @@ impl Engine {
         with_sim!(&self.inner, s => (s.dt0_acoustic, s.ctx.counters.snapshot().to_vec()))
     }
 
+    /// Internal: positions at the last neighbour-list build (checkpoints).
+    fn neighbour_reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<Vec<f64>> = with_sim!(&self.inner, s => s.ctx.neighbours.reference().iter().map(|v| v.iter().copied().collect()).collect());
+        PyArray2::from_vec2(py, &rows)
+            .unwrap_or_else(|_| PyArray2::zeros(py, [0, self.dim()], false))
+    }
+
+    /// Internal: rebuild the neighbour lists from checkpointed reference positions.
+    fn restore_neighbour_reference(
+        &mut self,
+        reference: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<()> {
+        let n = self.n_particles();
+        if reference.shape() != [n, self.dim()] {
+            return Err(scene_err(
+                "checkpoint",
+                "neighbour reference positions do not match the scene",
+            ));
+        }
+        match &mut self.inner {
+            Inner::D2(s) => s.restore_neighbour_reference(&vectors::<2>("reference", &reference)?),
+            Inner::D3(s) => s.restore_neighbour_reference(&vectors::<3>("reference", &reference)?),
+        }
+        Ok(())
+    }
+
     /// Internal: overwrite the dynamic state from a checkpoint.
     #[allow(clippy::too_many_arguments)]
     fn restore_state(
