@@ -38,11 +38,7 @@ pub fn guarded_inverse<const D: usize>(m: &Matrix<D>, n_neighbours: usize) -> (M
         return (id, 0.0);
     }
     let det = determinant(m);
-    let d_hat = if det > 0.0 {
-        det.powf(1.0 / D as f64)
-    } else {
-        0.0
-    };
+    let d_hat = if det > 0.0 { det.powf(1.0 / D as f64) } else { 0.0 };
     let mut w = ((d_hat - BLEND_LO) / (BLEND_HI - BLEND_LO)).clamp(0.0, 1.0);
     if w == 0.0 {
         return (id, 0.0);
@@ -147,17 +143,12 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
             .par_iter_mut()
             .enumerate()
             .map(|(i, l)| {
-                let fluid = nl.fluid_fluid.row(i).iter().map(|&j| {
-                    (
-                        p.positions[j as usize],
-                        p.masses[j as usize] / p.densities[j as usize],
-                    )
-                });
-                let wall = nl
-                    .fluid_wall
+                let fluid = nl
+                    .fluid_fluid
                     .row(i)
                     .iter()
-                    .map(|&w| (p.positions[w as usize], p.masses[w as usize] / rho0));
+                    .map(|&j| (p.positions[j as usize], p.masses[j as usize] / p.densities[j as usize]));
+                let wall = nl.fluid_wall.row(i).iter().map(|&w| (p.positions[w as usize], p.masses[w as usize] / rho0));
                 let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions[i], fluid.chain(wall));
                 let (li, w) = guarded_inverse(&m, n);
                 *l = li;
@@ -221,10 +212,7 @@ impl<const D: usize> Pass<D> for ShepardPass {
             })
             .collect();
         p.densities[..nf].copy_from_slice(&new_rho);
-        p.pressures[..nf]
-            .par_iter_mut()
-            .zip(&p.densities[..nf])
-            .for_each(|(pr, &r)| *pr = eos.pressure(r));
+        p.pressures[..nf].par_iter_mut().zip(&p.densities[..nf]).for_each(|(pr, &r)| *pr = eos.pressure(r));
         Ok(())
     }
 }
@@ -245,10 +233,7 @@ mod tests {
         let mut v = Vec::new();
         for i in -n..=n {
             for j in -n..=n {
-                v.push(Vector::<2>::new(
-                    i as f64 * dx + jitter * dx * rnd(),
-                    j as f64 * dx + jitter * dx * rnd(),
-                ));
+                v.push(Vector::<2>::new(i as f64 * dx + jitter * dx * rnd(), j as f64 * dx + jitter * dx * rnd()));
             }
         }
         v
@@ -302,10 +287,7 @@ mod tests {
             let grad = x_ij * kernel.dw_over_r(x_ij.norm());
             g += (l * grad) * ((f(xj) - f(&xi)) * vj);
         }
-        assert!(
-            (g - b).norm() < 1e-10 * b.norm(),
-            "corrected gradient {g:?} vs {b:?}"
-        );
+        assert!((g - b).norm() < 1e-10 * b.norm(), "corrected gradient {g:?} vs {b:?}");
     }
 
     #[test]
@@ -323,10 +305,7 @@ mod tests {
         assert_eq!((l, w), (id2, 0.0));
         let kernel = Kernel::new(KernelKind::CubicSpline, 1.3, 2);
         let dom = Domain::open(Vector::<2>::zeros());
-        let line: Vec<_> = (-3..=3)
-            .filter(|&k| k != 0)
-            .map(|k| (Vector::<2>::new(k as f64, 0.0), 1.0))
-            .collect();
+        let line: Vec<_> = (-3..=3).filter(|&k| k != 0).map(|k| (Vector::<2>::new(k as f64, 0.0), 1.0)).collect();
         let (m, n) = moment_matrix(&kernel, &dom, &Vector::<2>::zeros(), line.into_iter());
         let (l, w) = guarded_inverse(&m, n);
         assert!(l.iter().all(|v| v.is_finite()));
@@ -363,11 +342,7 @@ mod tests {
         let kernel = Kernel::new(KernelKind::CubicSpline, 1.3, 2);
         let dom = Domain::open(Vector::<2>::zeros());
         let i = pts.len() / 2;
-        let nb = pts
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| *j != i)
-            .map(|(_, x)| (*x, 1.0));
+        let nb = pts.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, x)| (*x, 1.0));
         let (m, _) = moment_matrix(&kernel, &dom, &pts[i], nb);
         assert!((m - Matrix::<2>::identity()).norm() < 0.02, "{m:?}");
     }

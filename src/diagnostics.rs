@@ -60,9 +60,7 @@ pub fn first_non_finite(values: &[f64]) -> Option<usize> {
 
 /// Index of the first vector with a non-finite component, if any.
 pub fn first_non_finite_vec<const D: usize>(values: &[Vector<D>]) -> Option<usize> {
-    values
-        .par_iter()
-        .position_first(|v| !v.iter().all(|c| c.is_finite()))
+    values.par_iter().position_first(|v| !v.iter().all(|c| c.is_finite()))
 }
 
 pub struct FieldCheck<'a, const D: usize> {

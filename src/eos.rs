@@ -17,12 +17,7 @@ pub const GAMMA: f64 = 7.0;
 
 impl Tait {
     pub fn new(rest_density: f64, sound_speed: f64, background_pressure: f64) -> Self {
-        Self {
-            rest_density,
-            sound_speed,
-            b: rest_density * sound_speed * sound_speed / GAMMA,
-            background_pressure,
-        }
+        Self { rest_density, sound_speed, b: rest_density * sound_speed * sound_speed / GAMMA, background_pressure }
     }
 
     #[inline]
@@ -46,15 +41,8 @@ impl Tait {
     pub fn density(&self, p: f64) -> (f64, bool) {
         let pe = p - self.background_pressure;
         let floor = -0.9 * self.b;
-        let (pc, clamped) = if pe < floor {
-            (floor, true)
-        } else {
-            (pe, false)
-        };
-        (
-            self.rest_density * (1.0 + pc / self.b).powf(1.0 / GAMMA),
-            clamped,
-        )
+        let (pc, clamped) = if pe < floor { (floor, true) } else { (pe, false) };
+        (self.rest_density * (1.0 + pc / self.b).powf(1.0 / GAMMA), clamped)
     }
 }
 

@@ -31,9 +31,7 @@ struct Out<const D: usize> {
     coincident: u64,
 }
 
-impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
-    FluidRatesPass<F, VISC, ENERGY, KGC>
-{
+impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F, VISC, ENERGY, KGC> {
     #[inline(always)]
     fn particle<const D: usize>(&self, ctx: &Context<D>, i: usize) -> Out<D>
     where
@@ -53,23 +51,9 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
         let inv_w_dx = if tensile { 1.0 / kernel.w(prm.dx) } else { 0.0 };
 
         let xi = p.positions[i];
-        let si = SideState {
-            v: p.velocities[i],
-            rho: p.densities[i],
-            p: p.pressures[i],
-            c: eos.sound(p.densities[i]),
-        };
-        let li: Matrix<D> = if KGC {
-            ctx.correction[i]
-        } else {
-            Matrix::<D>::identity()
-        };
-        let mut out = Out {
-            drho: 0.0,
-            acc: Vector::<D>::zeros(),
-            de: 0.0,
-            coincident: 0,
-        };
+        let si = SideState { v: p.velocities[i], rho: p.densities[i], p: p.pressures[i], c: eos.sound(p.densities[i]) };
+        let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
+        let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, coincident: 0 };
 
         // fluid neighbours
         for &j in nl.fluid_fluid.row(i) {
@@ -87,36 +71,14 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
             let e_ij = x_ij / r;
             let grad = x_ij * kernel.dw_over_r(r);
             let rho_j = p.densities[j];
-            let sj = SideState {
-                v: p.velocities[j],
-                rho: rho_j,
-                p: p.pressures[j],
-                c: eos.sound(rho_j),
-            };
-            let (g_tilde, g_bar) = if KGC {
-                (li * grad, (li + ctx.correction[j]) * grad * 0.5)
-            } else {
-                (grad, grad)
-            };
-            let dp_static = if prm.hydrostatic_balance {
-                0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij)
-            } else {
-                0.0
-            };
+            let sj = SideState { v: p.velocities[j], rho: rho_j, p: p.pressures[j], c: eos.sound(rho_j) };
+            let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
+            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
             let m_j = p.masses[j];
             let v_ij = si.v - sj.v;
             let pi = if av {
-                monaghan_pi(
-                    prm.av_alpha,
-                    prm.av_beta,
-                    &v_ij,
-                    &x_ij,
-                    r2,
-                    h,
-                    0.5 * (si.c + sj.c),
-                    0.5 * (si.rho + rho_j),
-                )
+                monaghan_pi(prm.av_alpha, prm.av_beta, &v_ij, &x_ij, r2, h, 0.5 * (si.c + sj.c), 0.5 * (si.rho + rho_j))
             } else {
                 0.0
             };
@@ -176,26 +138,13 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool>
                 c: eos.sound(rho_w),
             };
             let g = if KGC { li * grad } else { grad };
-            let dp_static = if prm.hydrostatic_balance {
-                0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij)
-            } else {
-                0.0
-            };
+            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
             let m_w = p.masses[w];
             let pi = if av {
                 // the wall's own velocity for the artificial viscosity
                 let v_iw = si.v - p.velocities[w];
-                monaghan_pi(
-                    prm.av_alpha,
-                    prm.av_beta,
-                    &v_iw,
-                    &x_ij,
-                    r2,
-                    h,
-                    0.5 * (si.c + sw.c),
-                    0.5 * (si.rho + rho_w),
-                )
+                monaghan_pi(prm.av_alpha, prm.av_beta, &v_iw, &x_ij, r2, h, 0.5 * (si.c + sw.c), 0.5 * (si.rho + rho_w))
             } else {
                 0.0
             };
@@ -248,11 +197,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         let this = &*self;
         let c = &*ctx;
         let coincident: u64 = if ENERGY {
-            (
-                &mut rates.drho[..nf],
-                &mut rates.acc[..nf],
-                &mut rates.de[..nf],
-            )
+            (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
                 .into_par_iter()
                 .enumerate()
                 .map(|(i, (dr, a, de))| {

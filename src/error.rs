@@ -10,28 +10,15 @@ pub enum SimError {
     /// physics field at fault.
     Scene { field: String, message: String },
     /// A rate evaluation or update produced a non-finite value.
-    Divergence {
-        quantity: String,
-        particle: u64,
-        step: u64,
-        pass: String,
-        time: f64,
-    },
+    Divergence { quantity: String, particle: u64, step: u64, pass: String, time: f64 },
     /// A stability guard fired (wall penetration, compression, pair
     /// distance, time-step collapse).
-    Stability {
-        hazard: String,
-        step: u64,
-        message: String,
-    },
+    Stability { hazard: String, step: u64, message: String },
 }
 
 impl SimError {
     pub fn scene(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Self::Scene {
-            field: field.into(),
-            message: message.into(),
-        }
+        Self::Scene { field: field.into(), message: message.into() }
     }
 }
 

@@ -52,11 +52,7 @@ const MAX_IDS: usize = 10;
 
 impl<const D: usize> Context<D> {
     fn id_list(&self, idx: &[usize]) -> String {
-        let s: Vec<String> = idx
-            .iter()
-            .take(MAX_IDS)
-            .map(|&i| self.particles.ids[i].to_string())
-            .collect();
+        let s: Vec<String> = idx.iter().take(MAX_IDS).map(|&i| self.particles.ids[i].to_string()).collect();
         if idx.len() > MAX_IDS {
             format!("{} ...", s.join(", "))
         } else {
@@ -124,12 +120,7 @@ pub fn check<const D: usize>(
                     .fluid_wall
                     .row(i)
                     .iter()
-                    .map(|&w| {
-                        kernel.w(nl
-                            .domain
-                            .displacement(&p.positions[i], &p.positions[w as usize])
-                            .norm())
-                    })
+                    .map(|&w| kernel.w(nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm()))
                     .sum();
                 s * vol > critical
             })
@@ -152,20 +143,16 @@ pub fn check<const D: usize>(
 
     // compression |rho/rho0 - 1|
     let rho0 = ctx.eos.rest_density;
-    let (imax, cmax) = p.densities[..nf]
-        .par_iter()
-        .enumerate()
-        .map(|(i, &r)| (i, (r / rho0 - 1.0).abs()))
-        .reduce(
-            || (0, 0.0),
-            |a, b| {
-                if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                    b
-                } else {
-                    a
-                }
-            },
-        );
+    let (imax, cmax) = p.densities[..nf].par_iter().enumerate().map(|(i, &r)| (i, (r / rho0 - 1.0).abs())).reduce(
+        || (0, 0.0),
+        |a, b| {
+            if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                b
+            } else {
+                a
+            }
+        },
+    );
     counters.max_compression = counters.max_compression.max(cmax);
     if cmax > limits.compression_error {
         return Err(SimError::Stability {
@@ -200,10 +187,7 @@ pub fn check<const D: usize>(
         .map(|i| {
             let mut best = (i, usize::MAX, f64::INFINITY);
             for &j in nl.fluid_fluid.row(i) {
-                let r = nl
-                    .domain
-                    .displacement(&p.positions[i], &p.positions[j as usize])
-                    .norm();
+                let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
                 if r < best.2 {
                     best = (i, j as usize, r);
                 }
@@ -211,17 +195,11 @@ pub fn check<const D: usize>(
             best
         })
         .map(|(i, j, r)| ((i, j), r))
-        .reduce(
-            || ((0, usize::MAX), f64::INFINITY),
-            |a, b| if b.1 < a.1 { b } else { a },
-        );
+        .reduce(|| ((0, usize::MAX), f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
     if rmin.is_finite() {
         let rel = rmin / dx;
-        counters.min_pair_distance = if counters.min_pair_distance == 0.0 {
-            rel
-        } else {
-            counters.min_pair_distance.min(rel)
-        };
+        counters.min_pair_distance =
+            if counters.min_pair_distance == 0.0 { rel } else { counters.min_pair_distance.min(rel) };
         let ids = format!("{} and {}", p.ids[pair.0], p.ids[pair.1]);
         if rel < limits.pair_distance_error {
             return Err(SimError::Stability {
@@ -264,10 +242,7 @@ mod tests {
             let below = flat_wall_sum::<2>(&k, 1.0, 0.5);
             let surface = flat_wall_sum::<2>(&k, 1.0, 0.0);
             let normal = flat_wall_sum::<2>(&k, 1.0, -0.5);
-            assert!(
-                normal < surface && surface < below,
-                "{normal} {surface} {below}"
-            );
+            assert!(normal < surface && surface < below, "{normal} {surface} {below}");
             // corner: floor and side wall sums add up, still below threshold
             assert!(2.0 * normal < below, "corner {} vs {below}", 2.0 * normal);
         }

@@ -43,12 +43,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
-        .map(|i| {
-            (
-                i,
-                ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm()),
-            )
-        })
+        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
         .reduce(
             || (usize::MAX, f64::INFINITY),
             |a, b| {
@@ -59,48 +54,29 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
                 }
             },
         );
-    let mut best = TimeStep {
-        dt: ac_dt,
-        criterion: DtCriterion::Acoustic,
-        particle: ac_idx,
-        acoustic: ac_dt,
-    };
+    let mut best = TimeStep { dt: ac_dt, criterion: DtCriterion::Acoustic, particle: ac_idx, acoustic: ac_dt };
     if ctx.params.viscosity > 0.0 {
         let nu = ctx.params.viscosity / eos.rest_density;
         let dt = 0.125 * h * h / nu;
         if dt < best.dt {
-            best = TimeStep {
-                dt,
-                criterion: DtCriterion::Viscous,
-                particle: 0,
-                ..best
-            };
+            best = TimeStep { dt, criterion: DtCriterion::Viscous, particle: 0, ..best };
         }
     }
     if use_acc && !ctx.rates.acc.is_empty() {
-        let (i, a_max) = ctx.rates.acc[..nf]
-            .par_iter()
-            .enumerate()
-            .map(|(i, a)| (i, a.norm()))
-            .reduce(
-                || (usize::MAX, 0.0),
-                |a, b| {
-                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                        b
-                    } else {
-                        a
-                    }
-                },
-            );
+        let (i, a_max) = ctx.rates.acc[..nf].par_iter().enumerate().map(|(i, a)| (i, a.norm())).reduce(
+            || (usize::MAX, 0.0),
+            |a, b| {
+                if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
         if a_max > 0.0 {
             let dt = 0.25 * (h / a_max).sqrt();
             if dt < best.dt {
-                best = TimeStep {
-                    dt,
-                    criterion: DtCriterion::Force,
-                    particle: i,
-                    ..best
-                };
+                best = TimeStep { dt, criterion: DtCriterion::Force, particle: i, ..best };
             }
         }
     } else {
@@ -108,27 +84,15 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
         if g > 0.0 {
             let dt = 0.25 * (h / g).sqrt();
             if dt < best.dt {
-                best = TimeStep {
-                    dt,
-                    criterion: DtCriterion::Force,
-                    particle: 0,
-                    ..best
-                };
+                best = TimeStep { dt, criterion: DtCriterion::Force, particle: 0, ..best };
             }
         }
     }
     if ctx.params.surface_tension > 0.0 {
-        let dt = 0.25
-            * (eos.rest_density * h * h * h
-                / (2.0 * std::f64::consts::PI * ctx.params.surface_tension))
-                .sqrt();
+        let dt =
+            0.25 * (eos.rest_density * h * h * h / (2.0 * std::f64::consts::PI * ctx.params.surface_tension)).sqrt();
         if dt < best.dt {
-            best = TimeStep {
-                dt,
-                criterion: DtCriterion::Capillary,
-                particle: 0,
-                ..best
-            };
+            best = TimeStep { dt, criterion: DtCriterion::Capillary, particle: 0, ..best };
         }
     }
     best
@@ -189,32 +153,61 @@ impl<const D: usize> StepStart<D> {
         let rates = &ctx.rates;
         let p = &mut ctx.particles;
         let xsph = !rates.xsph.is_empty();
-        (&mut p.positions[..nf], &mut p.velocities[..nf])
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, (x, v))| {
-                let mut rate = *v;
-                if xsph {
-                    rate += rates.xsph[i];
-                }
-                *x = self.positions[i] + rate * tau;
-                if periodic {
-                    dom.wrap(x);
-                }
-                *v = self.velocities[i] + rates.acc[i] * tau;
-            });
-        (&mut p.densities[..nf], &mut p.pressures[..nf])
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, (rho, pr))| {
-                *rho = self.densities[i] + rates.drho[i] * tau;
-                *pr = eos.pressure(*rho);
-            });
+        (&mut p.positions[..nf], &mut p.velocities[..nf]).into_par_iter().enumerate().for_each(|(i, (x, v))| {
+            let mut rate = *v;
+            if xsph {
+                rate += rates.xsph[i];
+            }
+            *x = self.positions[i] + rate * tau;
+            if periodic {
+                dom.wrap(x);
+            }
+            *v = self.velocities[i] + rates.acc[i] * tau;
+        });
+        (&mut p.densities[..nf], &mut p.pressures[..nf]).into_par_iter().enumerate().for_each(|(i, (rho, pr))| {
+            *rho = self.densities[i] + rates.drho[i] * tau;
+            *pr = eos.pressure(*rho);
+        });
         if !p.energies.is_empty() {
-            p.energies[..nf]
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
+            p.energies[..nf].par_iter_mut().enumerate().for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
         }
     }
+}
+
+/// Kick: v += tau a, rho += tau d rho/dt (and e), then p = p(rho).
+pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
+    let nf = ctx.particles.n_fluid;
+    let eos = ctx.eos;
+    let rates = &ctx.rates;
+    let p = &mut ctx.particles;
+    p.velocities[..nf].par_iter_mut().zip(&rates.acc[..nf]).for_each(|(v, a)| *v += a * tau);
+    (&mut p.densities[..nf], &mut p.pressures[..nf]).into_par_iter().zip(&rates.drho[..nf]).for_each(
+        |((rho, pr), dr)| {
+            *rho += dr * tau;
+            *pr = eos.pressure(*rho);
+        },
+    );
+    if !p.energies.is_empty() {
+        p.energies[..nf].par_iter_mut().zip(&rates.de[..nf]).for_each(|(e, de)| *e += de * tau);
+    }
+}
+
+/// Drift: x += dt (v + XSPH correction), wrapped into a periodic box.
+pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
+    let nf = ctx.particles.n_fluid;
+    let dom = ctx.neighbours.domain;
+    let periodic = dom.any_periodic();
+    let rates = &ctx.rates;
+    let xsph = !rates.xsph.is_empty();
+    let p = &mut ctx.particles;
+    (&mut p.positions[..nf], &p.velocities[..nf]).into_par_iter().enumerate().for_each(|(i, (x, v))| {
+        let mut rate = *v;
+        if xsph {
+            rate += rates.xsph[i];
+        }
+        *x += rate * dt;
+        if periodic {
+            dom.wrap(x);
+        }
+    });
 }

@@ -49,12 +49,7 @@ impl Kernel {
             (KernelKind::WendlandC2, 3) => 21.0 / (16.0 * PI * h * h * h),
             _ => panic!("kernels exist for dimension 2 and 3 only, not {dim}"),
         };
-        Self {
-            kind,
-            h,
-            inv_h: 1.0 / h,
-            alpha,
-        }
+        Self { kind, h, inv_h: 1.0 / h, alpha }
     }
 
     /// Support radius 2h.
@@ -177,11 +172,7 @@ mod tests {
                     let r = step as f64 * 0.0071;
                     let fd = (k.w(r + eps) - k.w(r - eps)) / (2.0 * eps);
                     let scale = k.w(0.0) / k.h;
-                    assert!(
-                        (fd - k.dw(r)).abs() < 1e-6 * scale,
-                        "{kind:?} {dim}D r={r}: fd {fd} vs {}",
-                        k.dw(r)
-                    );
+                    assert!((fd - k.dw(r)).abs() < 1e-6 * scale, "{kind:?} {dim}D r={r}: fd {fd} vs {}", k.dw(r));
                 }
                 assert_eq!(k.w(2.0 * k.h), 0.0);
                 assert_eq!(k.dw(2.0 * k.h + 1e-9), 0.0);

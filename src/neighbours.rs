@@ -21,11 +21,7 @@ pub struct Domain<const D: usize> {
 
 impl<const D: usize> Domain<D> {
     pub fn open(lo: Vector<D>) -> Self {
-        Self {
-            lo,
-            length: Vector::<D>::repeat(f64::INFINITY),
-            periodic: [false; D],
-        }
+        Self { lo, length: Vector::<D>::repeat(f64::INFINITY), periodic: [false; D] }
     }
 
     pub fn any_periodic(&self) -> bool {
@@ -149,14 +145,7 @@ impl<const D: usize> CellGrid<D> {
                 c = c.max(domain.length[a] / n as f64);
             }
         }
-        Self {
-            cell: c,
-            inv_cell: 1.0 / c,
-            origin: domain.lo,
-            n_cells,
-            domain,
-            entries: Vec::new(),
-        }
+        Self { cell: c, inv_cell: 1.0 / c, origin: domain.lo, n_cells, domain, entries: Vec::new() }
     }
 
     #[inline]
@@ -197,14 +186,7 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Append every binned particle j != `exclude` with |x - x_j| < radius.
-    pub fn query(
-        &self,
-        positions: &[Vector<D>],
-        x: &Vector<D>,
-        radius: f64,
-        exclude: u32,
-        out: &mut Vec<u32>,
-    ) {
+    pub fn query(&self, positions: &[Vector<D>], x: &Vector<D>, radius: f64, exclude: u32, out: &mut Vec<u32>) {
         debug_assert!(radius <= self.cell * (1.0 + 1e-12));
         let r2 = radius * radius;
         let c = self.coords(x);
@@ -219,11 +201,7 @@ impl<const D: usize> CellGrid<D> {
                 let v = c[a] + off;
                 // scenes guarantee >= 3 cells on a periodic axis, so the three
                 // wrapped cells are distinct
-                cc[a] = if self.domain.periodic[a] {
-                    v.rem_euclid(self.n_cells[a])
-                } else {
-                    v
-                };
+                cc[a] = if self.domain.periodic[a] { v.rem_euclid(self.n_cells[a]) } else { v };
             }
             if self.domain.periodic[0] {
                 for off in -1i64..=1 {
@@ -237,15 +215,7 @@ impl<const D: usize> CellGrid<D> {
                 lo[0] = c[0] - 1;
                 let mut hi = cc;
                 hi[0] = c[0] + 1;
-                self.scan(
-                    positions,
-                    x,
-                    r2,
-                    exclude,
-                    Self::key(&lo),
-                    Self::key(&hi),
-                    out,
-                );
+                self.scan(positions, x, r2, exclude, Self::key(&lo), Self::key(&hi), out);
             }
         }
     }
@@ -307,13 +277,7 @@ impl<const D: usize> NeighbourLists<D> {
         Self::with_skin(radius, 0.0, domain, positions, n_fluid)
     }
 
-    pub fn with_skin(
-        radius: f64,
-        skin: f64,
-        domain: Domain<D>,
-        positions: &[Vector<D>],
-        n_fluid: usize,
-    ) -> Self {
+    pub fn with_skin(radius: f64, skin: f64, domain: Domain<D>, positions: &[Vector<D>], n_fluid: usize) -> Self {
         let list_radius = radius + skin;
         let mut wall_grid = CellGrid::new(list_radius, domain);
         wall_grid.rebuild(positions, n_fluid..positions.len());
@@ -377,17 +341,11 @@ impl<const D: usize> NeighbourLists<D> {
         self.fluid_grid.rebuild(positions, 0..n_fluid);
         let r = self.radius + self.skin;
         let (fg, wg) = (&self.fluid_grid, &self.wall_grid);
-        self.fluid_fluid.build(n_fluid, |i, out| {
-            fg.query(positions, &positions[i], r, i as u32, out)
-        });
+        self.fluid_fluid.build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
         let n_wall = positions.len() - n_fluid;
         if n_wall > 0 {
-            self.fluid_wall.build(n_fluid, |i, out| {
-                wg.query(positions, &positions[i], r, u32::MAX, out)
-            });
-            self.wall_fluid.build(n_wall, |w, out| {
-                fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out)
-            });
+            self.fluid_wall.build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
+            self.wall_fluid.build(n_wall, |w, out| fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out));
         }
     }
 
@@ -408,10 +366,8 @@ mod tests {
         range: std::ops::Range<usize>,
         r: f64,
     ) -> Vec<u32> {
-        let mut v: Vec<u32> = range
-            .filter(|&j| j != i && dom.displacement(&pos[i], &pos[j]).norm() < r)
-            .map(|j| j as u32)
-            .collect();
+        let mut v: Vec<u32> =
+            range.filter(|&j| j != i && dom.displacement(&pos[i], &pos[j]).norm() < r).map(|j| j as u32).collect();
         v.sort();
         v
     }
@@ -422,27 +378,15 @@ mod tests {
         for i in 0..n_fluid {
             let mut got = nl.fluid_fluid.row(i).to_vec();
             got.sort();
-            assert_eq!(
-                got,
-                brute(&pos, &dom, i, 0..n_fluid, r),
-                "fluid-fluid row {i}"
-            );
+            assert_eq!(got, brute(&pos, &dom, i, 0..n_fluid, r), "fluid-fluid row {i}");
             let mut got = nl.fluid_wall.row(i).to_vec();
             got.sort();
-            assert_eq!(
-                got,
-                brute(&pos, &dom, i, n_fluid..pos.len(), r),
-                "fluid-wall row {i}"
-            );
+            assert_eq!(got, brute(&pos, &dom, i, n_fluid..pos.len(), r), "fluid-wall row {i}");
         }
         for w in 0..pos.len() - n_fluid {
             let mut got = nl.wall_fluid.row(w).to_vec();
             got.sort();
-            assert_eq!(
-                got,
-                brute(&pos, &dom, n_fluid + w, 0..n_fluid, r),
-                "wall-fluid row {w}"
-            );
+            assert_eq!(got, brute(&pos, &dom, n_fluid + w, 0..n_fluid, r), "wall-fluid row {w}");
         }
     }
 
@@ -452,13 +396,7 @@ mod tests {
             .filter(|c| c.len() == D)
             .map(|c| {
                 // snapping puts many particles exactly on cell edges
-                Vector::<D>::from_iterator(c.iter().map(|&v| {
-                    if snap {
-                        (v / cell).round() * cell
-                    } else {
-                        v
-                    }
-                }))
+                Vector::<D>::from_iterator(c.iter().map(|&v| if snap { (v / cell).round() * cell } else { v }))
             })
             .collect()
     }
@@ -488,10 +426,7 @@ mod tests {
             for i in 0..300 {
                 let want = brute(&pos, &dom, i, 0..300, r);
                 let got = nl.fluid_fluid.row(i);
-                assert!(
-                    want.iter().all(|j| got.contains(j)),
-                    "missing pair at step {step}"
-                );
+                assert!(want.iter().all(|j| got.contains(j)), "missing pair at step {step}");
                 let want = brute(&pos, &dom, i, 300..400, r);
                 assert!(want.iter().all(|j| nl.fluid_wall.row(i).contains(j)));
             }

@@ -126,11 +126,7 @@ impl<const D: usize> Pipeline<D> {
                 timings.push((p.name(), Timing::default()));
             }
         }
-        Self {
-            rate_passes,
-            post_step,
-            timings,
-        }
+        Self { rate_passes, post_step, timings }
     }
 
     pub fn record(&mut self, name: &'static str, seconds: f64) {
@@ -155,11 +151,7 @@ impl<const D: usize> Pipeline<D> {
 
     /// Names and effects of every pass, in execution order.
     pub fn describe(&self) -> Vec<(&'static str, Vec<&'static str>)> {
-        self.rate_passes
-            .iter()
-            .chain(self.post_step.iter())
-            .map(|p| (p.name(), p.effects()))
-            .collect()
+        self.rate_passes.iter().chain(self.post_step.iter()).map(|p| (p.name(), p.effects())).collect()
     }
 
     fn run_list(

@@ -37,13 +37,7 @@ pub trait Flux<const D: usize>: Copy + Send + Sync {
     /// `e_ij` is the unit vector from j to i. `dp_static` is the part of
     /// p_i - p_j that hydrostatic equilibrium explains (rho g . x_ij, or 0),
     /// which the Riemann flux must not diffuse.
-    fn pair(
-        &self,
-        i: &SideState<D>,
-        j: &SideState<D>,
-        e_ij: &Vector<D>,
-        dp_static: f64,
-    ) -> PairFlux<D>;
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D>;
     /// The velocity a fixed wall particle presents to fluid particle i.
     fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D>;
 }
@@ -56,13 +50,7 @@ pub struct ClassicFlux;
 impl<const D: usize> Flux<D> for ClassicFlux {
     const NAME: &'static str = "classic";
     #[inline(always)]
-    fn pair(
-        &self,
-        i: &SideState<D>,
-        j: &SideState<D>,
-        _e_ij: &Vector<D>,
-        _dp_static: f64,
-    ) -> PairFlux<D> {
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>, _dp_static: f64) -> PairFlux<D> {
         let v_ij = i.v - j.v;
         PairFlux {
             cont: v_ij,
@@ -129,11 +117,7 @@ pub fn star_state_balanced<const D: usize>(
     let p_star = (zj * i.p + zi * j.p) * inv_z + phi * zi * zj * (u_l - u_r) * inv_z;
     let v_bar = (i.v * zi + j.v * zj) * inv_z;
     let v_star = v_bar + e_hat * (dp * inv_z);
-    StarState {
-        u_star,
-        p_star,
-        v_star,
-    }
+    StarState { u_star, p_star, v_star }
 }
 
 /// Riemann-SPH flux (eqs. 5.1-5.4), full (`eta = None`) or limited.
@@ -145,21 +129,10 @@ pub struct RiemannFlux {
 impl<const D: usize> Flux<D> for RiemannFlux {
     const NAME: &'static str = "riemann";
     #[inline(always)]
-    fn pair(
-        &self,
-        i: &SideState<D>,
-        j: &SideState<D>,
-        e_ij: &Vector<D>,
-        dp_static: f64,
-    ) -> PairFlux<D> {
+    fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D> {
         let s = star_state_balanced(i, j, e_ij, self.eta, dp_static);
         let dv = i.v - s.v_star;
-        PairFlux {
-            cont: dv * 2.0,
-            press: 2.0 * s.p_star / (i.rho * j.rho),
-            work: dv,
-            xsph: -dv,
-        }
+        PairFlux { cont: dv * 2.0, press: 2.0 * s.p_star / (i.rho * j.rho), work: dv, xsph: -dv }
     }
     #[inline(always)]
     fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D> {
@@ -224,10 +197,7 @@ mod tests {
         let s = star_state(&i, &j, &e, Some(3.0));
         assert_eq!(s.p_star, 0.0);
         let full = star_state(&i, &j, &e, None);
-        assert!(
-            full.p_star < 0.0,
-            "full solver is dissipative in expansion too"
-        );
+        assert!(full.p_star < 0.0, "full solver is dissipative in expansion too");
         // compression: U_L - U_R = 20 m/s = c, eta*1 > 1 => phi = 1
         let i = st(V::new(10.0, 0.0), 1000.0, 0.0, 20.0);
         let j = st(V::new(-10.0, 0.0), 1000.0, 0.0, 20.0);

@@ -21,6 +21,8 @@ pub enum Formulation {
 pub enum IntegratorKind {
     /// Explicit midpoint predictor-corrector, two evaluations per step.
     Midpoint,
+    /// Kick-drift-kick (velocity Verlet), one evaluation per step.
+    KickDriftKick,
 }
 
 /// The physics switches and numbers of a scene. Units SI.
@@ -125,18 +127,10 @@ impl<const D: usize> SceneConfig<D> {
 
     pub fn domain_geometry(&self) -> Domain<D> {
         match self.domain {
-            Some((lo, hi)) => Domain {
-                lo,
-                length: hi - lo,
-                periodic: self.periodic,
-            },
+            Some((lo, hi)) => Domain { lo, length: hi - lo, periodic: self.periodic },
             None => {
                 let mut lo = Vector::<D>::repeat(f64::INFINITY);
-                for x in self
-                    .fluid_positions
-                    .iter()
-                    .chain(self.wall_positions.iter())
-                {
+                for x in self.fluid_positions.iter().chain(self.wall_positions.iter()) {
                     lo = lo.inf(x);
                 }
                 Domain::open(lo - Vector::<D>::repeat(self.h()))
@@ -151,19 +145,13 @@ impl<const D: usize> SceneConfig<D> {
         }
         let delta = 0.01;
         let g = self.gravity().norm();
-        let v_max = self
-            .fluid_velocities
-            .iter()
-            .map(|v| v.norm())
-            .fold(0.0, f64::max);
+        let v_max = self.fluid_velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut u = v_max.max(self.physics.reference_speed.unwrap_or(0.0));
         let mut c = 0.0f64;
         if g > 0.0 {
             let gdir = self.gravity() / g;
             let heights = self.fluid_positions.iter().map(|x| -x.dot(&gdir));
-            let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-                (a.min(y), b.max(y))
-            });
+            let (lo, hi) = heights.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
             let depth = (hi - lo).max(self.dx);
             u = u.max((2.0 * g * depth).sqrt());
             c = c.max((g * depth / delta).sqrt());
@@ -171,11 +159,7 @@ impl<const D: usize> SceneConfig<D> {
         c = c.max(10.0 * u);
         if let Some(sigma) = self.physics.surface_tension {
             let h = self.h();
-            let p_iif = if D == 2 {
-                3.3 * sigma / h
-            } else {
-                1.62 * sigma / h
-            };
+            let p_iif = if D == 2 { 3.3 * sigma / h } else { 1.62 * sigma / h };
             c = c.max((p_iif / (self.rest_density * delta)).sqrt());
             c = c.max((sigma / (self.rest_density * 2.0 * h * delta)).sqrt());
         }
@@ -197,28 +181,16 @@ impl<const D: usize> SceneConfig<D> {
         }
         let finite_pos = |x: f64| x.is_finite() && x > 0.0;
         if !finite_pos(self.dx) {
-            return Err(e(
-                "dx",
-                format!("must be a positive finite length in m, got {}", self.dx),
-            ));
+            return Err(e("dx", format!("must be a positive finite length in m, got {}", self.dx)));
         }
-        if !(self.smoothing_ratio.is_finite()
-            && self.smoothing_ratio >= 0.9
-            && self.smoothing_ratio <= 3.0)
-        {
+        if !(self.smoothing_ratio.is_finite() && self.smoothing_ratio >= 0.9 && self.smoothing_ratio <= 3.0) {
             return Err(e(
                 "smoothing_ratio",
-                format!(
-                    "h/dx must lie in [0.9, 3.0] (1.2-1.5 recommended), got {}",
-                    self.smoothing_ratio
-                ),
+                format!("h/dx must lie in [0.9, 3.0] (1.2-1.5 recommended), got {}", self.smoothing_ratio),
             ));
         }
         if !finite_pos(self.rest_density) {
-            return Err(e(
-                "rest_density",
-                format!("must be positive and finite, got {}", self.rest_density),
-            ));
+            return Err(e("rest_density", format!("must be positive and finite, got {}", self.rest_density)));
         }
         let nf = self.fluid_positions.len();
         if nf == 0 {
@@ -233,48 +205,30 @@ impl<const D: usize> SceneConfig<D> {
             ("fluid_masses", self.fluid_masses.len()),
         ] {
             if len != nf {
-                return Err(e(
-                    name,
-                    format!("has {len} rows but there are {nf} fluid particles"),
-                ));
+                return Err(e(name, format!("has {len} rows but there are {nf} fluid particles")));
             }
         }
         let bad_vec = |v: &[Vector<D>]| v.iter().position(|x| !x.iter().all(|c| c.is_finite()));
         if let Some(i) = bad_vec(&self.fluid_positions) {
             return Err(e(
                 "fluid_positions",
-                format!(
-                    "particle {i} is not finite: {:?}",
-                    self.fluid_positions[i].as_slice()
-                ),
+                format!("particle {i} is not finite: {:?}", self.fluid_positions[i].as_slice()),
             ));
         }
         if let Some(i) = bad_vec(&self.fluid_velocities) {
             return Err(e("fluid_velocities", format!("particle {i} is not finite")));
         }
         if let Some(i) = bad_vec(&self.wall_positions) {
-            return Err(e(
-                "wall_positions",
-                format!("wall particle {i} is not finite"),
-            ));
+            return Err(e("wall_positions", format!("wall particle {i} is not finite")));
         }
         if let Some(i) = self.fluid_densities.iter().position(|&r| !finite_pos(r)) {
             return Err(e(
                 "fluid_densities",
-                format!(
-                    "particle {i} has density {} (must be > 0)",
-                    self.fluid_densities[i]
-                ),
+                format!("particle {i} has density {} (must be > 0)", self.fluid_densities[i]),
             ));
         }
         if let Some(i) = self.fluid_masses.iter().position(|&m| !finite_pos(m)) {
-            return Err(e(
-                "fluid_masses",
-                format!(
-                    "particle {i} has mass {} (must be > 0)",
-                    self.fluid_masses[i]
-                ),
-            ));
+            return Err(e("fluid_masses", format!("particle {i} has mass {} (must be > 0)", self.fluid_masses[i])));
         }
         self.validate_physics()?;
         self.validate_domain()?;
@@ -293,18 +247,12 @@ impl<const D: usize> SceneConfig<D> {
         }
         if let Some(c) = ph.sound_speed {
             if !(c.is_finite() && c > 0.0) {
-                return Err(e(
-                    "sound_speed",
-                    format!("must be positive in m/s, got {c}"),
-                ));
+                return Err(e("sound_speed", format!("must be positive in m/s, got {c}")));
             }
         }
         if let Some(mu) = ph.viscosity {
             if !(mu.is_finite() && mu >= 0.0) {
-                return Err(e(
-                    "viscosity",
-                    format!("dynamic viscosity must be >= 0 Pa s, got {mu}"),
-                ));
+                return Err(e("viscosity", format!("dynamic viscosity must be >= 0 Pa s, got {mu}")));
             }
         }
         for (name, v) in [
@@ -318,30 +266,18 @@ impl<const D: usize> SceneConfig<D> {
             }
         }
         if !(ph.xsph.is_finite() && (0.0..=1.0).contains(&ph.xsph)) {
-            return Err(e(
-                "xsph",
-                format!("epsilon must lie in [0, 1], got {}", ph.xsph),
-            ));
+            return Err(e("xsph", format!("epsilon must lie in [0, 1], got {}", ph.xsph)));
         }
         if ph.gravity.len() != D || !ph.gravity.iter().all(|g| g.is_finite()) {
-            return Err(e(
-                "gravity",
-                format!("must be {D} finite components, got {:?}", ph.gravity),
-            ));
+            return Err(e("gravity", format!("must be {D} finite components, got {:?}", ph.gravity)));
         }
         if let Some(s) = ph.surface_tension {
             if !(s.is_finite() && s >= 0.0) {
-                return Err(e(
-                    "surface_tension",
-                    format!("sigma must be >= 0 N/m, got {s}"),
-                ));
+                return Err(e("surface_tension", format!("sigma must be >= 0 N/m, got {s}")));
             }
         }
         if !(ph.contact_angle.is_finite() && ph.contact_angle > 0.0 && ph.contact_angle < 180.0) {
-            return Err(e(
-                "contact_angle",
-                format!("must lie in (0, 180) degrees, got {}", ph.contact_angle),
-            ));
+            return Err(e("contact_angle", format!("must lie in (0, 180) degrees, got {}", ph.contact_angle)));
         }
         if !ph.background_pressure.is_finite() {
             return Err(e("background_pressure", "must be finite"));
@@ -364,17 +300,12 @@ impl<const D: usize> SceneConfig<D> {
         if let Some((lo, hi)) = self.domain {
             for a in 0..D {
                 if !(lo[a].is_finite() && hi[a].is_finite() && hi[a] > lo[a]) {
-                    return Err(e(
-                        "domain",
-                        format!("axis {a}: need finite lo < hi, got [{}, {}]", lo[a], hi[a]),
-                    ));
+                    return Err(e("domain", format!("axis {a}: need finite lo < hi, got [{}, {}]", lo[a], hi[a])));
                 }
                 if self.periodic[a] && hi[a] - lo[a] < 3.0 * 2.3 * self.h() {
                     return Err(e(
                         "periodic",
-                        format!(
-                            "axis {a}: the periodic length must be at least 3 neighbour cells (6.9 h)"
-                        ),
+                        format!("axis {a}: the periodic length must be at least 3 neighbour cells (6.9 h)"),
                     ));
                 }
             }
@@ -382,17 +313,11 @@ impl<const D: usize> SceneConfig<D> {
             if let Some(i) = self.fluid_positions.iter().position(|x| !inside(x)) {
                 return Err(e(
                     "fluid_positions",
-                    format!(
-                        "particle {i} at {:?} is outside the domain",
-                        self.fluid_positions[i].as_slice()
-                    ),
+                    format!("particle {i} at {:?} is outside the domain", self.fluid_positions[i].as_slice()),
                 ));
             }
             if let Some(i) = self.wall_positions.iter().position(|x| !inside(x)) {
-                return Err(e(
-                    "wall_positions",
-                    format!("wall particle {i} is outside the domain"),
-                ));
+                return Err(e("wall_positions", format!("wall particle {i} is outside the domain")));
             }
         }
         Ok(())
@@ -419,7 +344,11 @@ impl<const D: usize> SceneConfig<D> {
             if !out.is_empty() {
                 return Err(SimError::scene(
                     "fluid_positions",
-                    format!("fluid particle {i} at {:?} lies inside a wall (closer than dx/2 to wall particle {})", x.as_slice(), out[0]),
+                    format!(
+                        "fluid particle {i} at {:?} lies inside a wall (closer than dx/2 to wall particle {})",
+                        x.as_slice(),
+                        out[0]
+                    ),
                 ));
             }
         }

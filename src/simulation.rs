@@ -7,16 +7,14 @@ use crate::eos::Tait;
 use crate::equations::{FluidRatesPass, GravityPass};
 use crate::error::SimError;
 use crate::guards::{GuardCounters, GuardLimits, Warning};
-use crate::integrator::{stable_time_step, StepStart, TimeStep};
+use crate::integrator::{drift, kick, stable_time_step, StepStart, TimeStep};
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
 use crate::particles::{Particles, Vector, FLUID, WALL};
 use crate::pipeline::{Context, Matrix, Params, Pass, Pipeline, Rates, WallSlip};
 use crate::riemann::{ClassicFlux, Flux, RiemannFlux};
-use crate::scene::{Formulation, SceneConfig};
-use crate::surface_tension::{
-    calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass,
-};
+use crate::scene::{Formulation, IntegratorKind, SceneConfig};
+use crate::surface_tension::{calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass};
 use crate::walls::WallStatePass;
 use crate::xsph::XsphPass;
 use std::time::Instant;
@@ -48,46 +46,14 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     kgc: bool,
 ) -> Box<dyn Pass<D>> {
     match (visc, energy, kgc) {
-        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> {
-            flux,
-            walls,
-            tensile,
-        }),
-        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> {
-            flux,
-            walls,
-            tensile,
-        }),
+        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux, walls, tensile }),
+        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux, walls, tensile }),
+        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux, walls, tensile }),
+        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux, walls, tensile }),
+        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux, walls, tensile }),
+        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux, walls, tensile }),
+        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux, walls, tensile }),
+        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux, walls, tensile }),
     }
 }
 
@@ -104,6 +70,9 @@ pub struct Simulation<const D: usize> {
     pub guard_counters: GuardCounters,
     /// Guard warnings not yet collected by the caller.
     pub warnings: Vec<Warning>,
+    /// The rates in `ctx.rates` belong to the current state (the
+    /// kick-drift-kick integrator reuses them for its first kick).
+    pub rates_valid: bool,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -156,11 +125,7 @@ impl<const D: usize> Simulation<D> {
         let params = Params {
             dx,
             gravity,
-            viscosity: if visc {
-                ph.viscosity.unwrap_or(0.0)
-            } else {
-                0.0
-            },
+            viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
             wall_slip: ph.wall_slip,
             av_alpha: ph.artificial_viscosity,
             av_beta: ph.artificial_viscosity_beta,
@@ -174,23 +139,14 @@ impl<const D: usize> Simulation<D> {
         };
         let domain = scene.domain_geometry();
         // Verlet skin of 15% of the support: lists are rebuilt every few steps
-        let neighbours = NeighbourLists::with_skin(
-            kernel.support(),
-            0.15 * kernel.support(),
-            domain,
-            &particles.positions,
-            nf,
-        );
+        let neighbours =
+            NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, &particles.positions, nf);
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
         let rates = Rates {
             drho: vec![0.0; nf],
             acc: vec![Vector::<D>::zeros(); nf],
             de: if ph.energy { vec![0.0; nf] } else { vec![] },
-            xsph: if ph.xsph > 0.0 {
-                vec![Vector::<D>::zeros(); nf]
-            } else {
-                vec![]
-            },
+            xsph: if ph.xsph > 0.0 { vec![Vector::<D>::zeros(); nf] } else { vec![] },
         };
 
         // the pipeline: only what the scene switches on
@@ -201,9 +157,7 @@ impl<const D: usize> Simulation<D> {
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));
         }
-        let riemann = RiemannFlux {
-            eta: ph.riemann_limiter.then_some(ph.limiter_eta),
-        };
+        let riemann = RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) };
         match ph.formulation {
             Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(
                 ClassicFlux,
@@ -236,9 +190,7 @@ impl<const D: usize> Simulation<D> {
         }
         let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
         if ph.shepard_every > 0 {
-            post.push(Box::new(ShepardPass {
-                every: ph.shepard_every,
-            }));
+            post.push(Box::new(ShepardPass { every: ph.shepard_every }));
         }
         let pipeline = Pipeline::new(passes, post);
 
@@ -249,16 +201,8 @@ impl<const D: usize> Simulation<D> {
             eos,
             params,
             rates,
-            correction: if ph.gradient_correction {
-                vec![Matrix::<D>::identity(); nf]
-            } else {
-                vec![]
-            },
-            wall_velocity: if no_slip_velocity {
-                vec![Vector::<D>::zeros(); nw]
-            } else {
-                vec![]
-            },
+            correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
+            wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             counters: Counters::default(),
             step: 0,
             time: 0.0,
@@ -276,10 +220,12 @@ impl<const D: usize> Simulation<D> {
             guard_limits: GuardLimits::default(),
             guard_counters: GuardCounters::default(),
             warnings: Vec::new(),
+            rates_valid: false,
         };
         // one evaluation so that wall pressures, rates and dt are meaningful at t = 0
         sim.pipeline.evaluate(&mut sim.ctx)?;
         sim.check_rates("initial evaluation")?;
+        sim.rates_valid = true;
         let ts = stable_time_step(&sim.ctx, true);
         sim.dt = ts.dt;
         sim.last_step = ts;
@@ -296,11 +242,7 @@ impl<const D: usize> Simulation<D> {
 
     fn check_rates(&self, pass: &str) -> Result<(), SimError> {
         let nf = self.ctx.particles.n_fluid;
-        let chk = FieldCheck::<D> {
-            step: self.ctx.step + 1,
-            time: self.ctx.time,
-            ids: &self.ctx.particles.ids,
-        };
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &self.ctx.particles.ids };
         let r = &self.ctx.rates;
         chk.vector("acceleration", pass, &r.acc[..nf])?;
         chk.scalar("density rate", pass, &r.drho[..nf])?;
@@ -315,11 +257,7 @@ impl<const D: usize> Simulation<D> {
 
     fn check_state(&self, pass: &str) -> Result<(), SimError> {
         let p = &self.ctx.particles;
-        let chk = FieldCheck::<D> {
-            step: self.ctx.step + 1,
-            time: self.ctx.time,
-            ids: &p.ids,
-        };
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
         chk.vector("position", pass, &p.positions)?;
         chk.vector("velocity", pass, &p.velocities)?;
         chk.scalar("density", pass, &p.densities)?;
@@ -337,25 +275,27 @@ impl<const D: usize> Simulation<D> {
             Err(e) => {
                 self.start.restore(&mut self.ctx);
                 self.ctx.counters.restore(counters);
+                self.rates_valid = false;
                 Err(e)
             }
         }
     }
 
     fn try_step(&mut self) -> Result<(), SimError> {
+        if self.scene.physics.integrator == IntegratorKind::KickDriftKick {
+            return self.try_step_kdk();
+        }
         let dt = self.dt;
         self.pipeline.evaluate(&mut self.ctx)?;
         self.check_rates("rates at t_n")?;
         let t0 = Instant::now();
         self.start.advance(&mut self.ctx, 0.5 * dt);
-        self.pipeline
-            .record("integrate", t0.elapsed().as_secs_f64());
+        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
         self.pipeline.evaluate(&mut self.ctx)?;
         self.check_rates("rates at t_n+1/2")?;
         let t0 = Instant::now();
         self.start.advance(&mut self.ctx, dt);
-        self.pipeline
-            .record("integrate", t0.elapsed().as_secs_f64());
+        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
         self.check_state("midpoint update")?;
         self.ctx.time += dt;
         self.ctx.step += 1;
@@ -363,6 +303,42 @@ impl<const D: usize> Simulation<D> {
         if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
+        }
+        r
+    }
+
+    /// Kick-drift-kick: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1} = x^n + dt v^{n+1/2},
+    /// one evaluation at (x^{n+1}, v^{n+1/2}), v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+    /// Density and energy are kicked like the velocity. The rates of the
+    /// evaluation are reused by the next step's first kick.
+    fn try_step_kdk(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        if !self.rates_valid {
+            self.pipeline.evaluate(&mut self.ctx)?;
+            self.check_rates("rates at t_n")?;
+            self.rates_valid = true;
+        }
+        let t0 = Instant::now();
+        kick(&mut self.ctx, 0.5 * dt);
+        drift(&mut self.ctx, dt);
+        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
+        self.rates_valid = false;
+        self.pipeline.evaluate(&mut self.ctx)?;
+        self.check_rates("rates at t_n+1")?;
+        let t0 = Instant::now();
+        kick(&mut self.ctx, 0.5 * dt);
+        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
+        self.check_state("kick-drift-kick update")?;
+        self.ctx.time += dt;
+        self.ctx.step += 1;
+        let r = self.finish_step();
+        if r.is_err() {
+            self.ctx.time -= dt;
+            self.ctx.step -= 1;
+        } else {
+            // Shepard changes rho after the evaluation: the rates no longer
+            // belong to the state, so re-evaluate at the next step
+            self.rates_valid = !self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step));
         }
         r
     }
@@ -379,16 +355,9 @@ impl<const D: usize> Simulation<D> {
         self.pipeline.record("guards", t0.elapsed().as_secs_f64());
         let t0 = Instant::now();
         let ts = stable_time_step(&self.ctx, true);
-        self.pipeline
-            .record("time_step", t0.elapsed().as_secs_f64());
+        self.pipeline.record("time_step", t0.elapsed().as_secs_f64());
         if ts.dt < 1e-3 * self.dt0_acoustic {
-            let id = self
-                .ctx
-                .particles
-                .ids
-                .get(ts.particle)
-                .copied()
-                .unwrap_or(0);
+            let id = self.ctx.particles.ids.get(ts.particle).copied().unwrap_or(0);
             return Err(SimError::Stability {
                 hazard: "time-step collapse".into(),
                 step: self.ctx.step,
@@ -457,6 +426,22 @@ impl<const D: usize> Simulation<D> {
         self.dt = dt;
         self.dt0_acoustic = dt0_acoustic;
         self.ctx.counters.restore(counters);
+        self.rates_valid = false;
+    }
+
+    /// Overwrite the cached rates (checkpoint restart of the kick-drift-kick
+    /// integrator, which reuses them).
+    pub fn restore_rates(&mut self, acc: &[Vector<D>], drho: &[f64], de: &[f64], xsph: &[Vector<D>]) {
+        let r = &mut self.ctx.rates;
+        r.acc.copy_from_slice(acc);
+        r.drho.copy_from_slice(drho);
+        if !r.de.is_empty() {
+            r.de.copy_from_slice(de);
+        }
+        if !r.xsph.is_empty() {
+            r.xsph.copy_from_slice(xsph);
+        }
+        self.rates_valid = true;
     }
 
     /// Rebuild the neighbour lists from the reference positions of a
@@ -468,15 +453,14 @@ impl<const D: usize> Simulation<D> {
 
     /// Copy new velocities into the fluid (validated by the caller).
     pub fn set_fluid_velocities(&mut self, v: &[Vector<D>]) {
+        self.rates_valid = false;
         let nf = self.ctx.particles.n_fluid;
         self.ctx.particles.velocities[..nf].copy_from_slice(v);
     }
 
     pub fn kinetic_energy(&self) -> f64 {
         let p = &self.ctx.particles;
-        (0..p.n_fluid)
-            .map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared())
-            .sum()
+        (0..p.n_fluid).map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared()).sum()
     }
 
     /// Kinetic + internal + gravitational + IIF pair potential (J, or J/m in 2D).
@@ -485,13 +469,8 @@ impl<const D: usize> Simulation<D> {
         let g = self.ctx.params.gravity;
         let mut e = 0.0;
         for i in 0..p.n_fluid {
-            let internal = if p.energies.is_empty() {
-                0.0
-            } else {
-                p.energies[i]
-            };
-            e += p.masses[i]
-                * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
+            let internal = if p.energies.is_empty() { 0.0 } else { p.energies[i] };
+            e += p.masses[i] * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
         }
         e + self.surface_energy()
     }
@@ -510,18 +489,12 @@ impl<const D: usize> Simulation<D> {
         for i in 0..p.n_fluid {
             for &j in nl.fluid_fluid.row(i) {
                 if (j as usize) > i {
-                    let r = nl
-                        .domain
-                        .displacement(&p.positions[i], &p.positions[j as usize])
-                        .norm();
+                    let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
                     e += prm.s_ff * h * crate::surface_tension::potential(r / h);
                 }
             }
             for &w in nl.fluid_wall.row(i) {
-                let r = nl
-                    .domain
-                    .displacement(&p.positions[i], &p.positions[w as usize])
-                    .norm();
+                let r = nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm();
                 e += prm.s_fw * h * crate::surface_tension::potential(r / h);
             }
         }

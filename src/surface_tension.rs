@@ -83,19 +83,11 @@ pub fn wall_ratio_for_angle(theta_deg: f64) -> f64 {
         for w in t.windows(2) {
             let ((r0, t0), (r1, t1)) = (w[0], w[1]);
             if (theta_deg <= t0 && theta_deg >= t1) || (theta_deg >= t0 && theta_deg <= t1) {
-                let f = if (t1 - t0).abs() > 0.0 {
-                    (theta_deg - t0) / (t1 - t0)
-                } else {
-                    0.0
-                };
+                let f = if (t1 - t0).abs() > 0.0 { (theta_deg - t0) / (t1 - t0) } else { 0.0 };
                 return r0 + f * (r1 - r0);
             }
         }
-        return if theta_deg > t[0].1 {
-            t[0].0
-        } else {
-            t[t.len() - 1].0
-        };
+        return if theta_deg > t[0].1 { t[0].0 } else { t[t.len() - 1].0 };
     }
     0.5 * (1.0 + theta_deg.to_radians().cos())
 }
@@ -117,30 +109,27 @@ impl<const D: usize> Pass<D> for SurfaceTensionPass {
         let inv_h = 1.0 / ctx.kernel.h;
         let (s_ff, s_fw) = (ctx.params.s_ff, ctx.params.s_fw);
         let min_r = 1e-6 * ctx.kernel.h;
-        ctx.rates.acc[..nf]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, a)| {
-                let xi = p.positions[i];
-                let mut f = Vector::<D>::zeros();
-                for &j in nl.fluid_fluid.row(i) {
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[j as usize]);
+        ctx.rates.acc[..nf].par_iter_mut().enumerate().for_each(|(i, a)| {
+            let xi = p.positions[i];
+            let mut f = Vector::<D>::zeros();
+            for &j in nl.fluid_fluid.row(i) {
+                let x_ij = nl.domain.displacement(&xi, &p.positions[j as usize]);
+                let r = x_ij.norm();
+                if r > min_r {
+                    f += x_ij * (s_ff * force_law(r * inv_h) / r);
+                }
+            }
+            if s_fw != 0.0 {
+                for &w in nl.fluid_wall.row(i) {
+                    let x_ij = nl.domain.displacement(&xi, &p.positions[w as usize]);
                     let r = x_ij.norm();
                     if r > min_r {
-                        f += x_ij * (s_ff * force_law(r * inv_h) / r);
+                        f += x_ij * (s_fw * force_law(r * inv_h) / r);
                     }
                 }
-                if s_fw != 0.0 {
-                    for &w in nl.fluid_wall.row(i) {
-                        let x_ij = nl.domain.displacement(&xi, &p.positions[w as usize]);
-                        let r = x_ij.norm();
-                        if r > min_r {
-                            f += x_ij * (s_fw * force_law(r * inv_h) / r);
-                        }
-                    }
-                }
-                *a += f / p.masses[i];
-            });
+            }
+            *a += f / p.masses[i];
+        });
         Ok(())
     }
 }

@@ -34,12 +34,7 @@ impl<const D: usize> Pass<D> for WallStatePass {
         let dom = ctx.neighbours.domain;
         let list = &ctx.neighbours.wall_fluid;
         let p = &mut ctx.particles;
-        let (pos, vel, rho_f, p_f) = (
-            &p.positions,
-            &p.velocities,
-            &p.densities[..nf],
-            &p.pressures[..nf],
-        );
+        let (pos, vel, rho_f, p_f) = (&p.positions, &p.velocities, &p.densities[..nf], &p.pressures[..nf]);
         let w0 = kernel.w(0.0);
         let do_vel = self.no_slip_velocity;
         let n_wall = p.positions.len() - nf;
@@ -64,12 +59,7 @@ impl<const D: usize> Pass<D> for WallStatePass {
                 }
                 if sw < 1e-12 * w0 {
                     // no fluid support: p = 0, rho = rho0 (section 12)
-                    return (
-                        0.0,
-                        eos.rest_density,
-                        crate::particles::Vector::<D>::zeros(),
-                        false,
-                    );
+                    return (0.0, eos.rest_density, crate::particles::Vector::<D>::zeros(), false);
                 }
                 // the wall does not accelerate: a_w = 0
                 let pw = (sp + g.dot(&srx)) / sw;

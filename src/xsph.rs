@@ -35,30 +35,23 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<F> {
             p: p.pressures[k],
             c: eos.sound(p.densities[k]),
         };
-        ctx.rates.xsph[..nf]
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(i, out)| {
-                let si = state(i);
-                let mut s = Vector::<D>::zeros();
-                for &j in nl.fluid_fluid.row(i) {
-                    let j = j as usize;
-                    let x_ij = nl.domain.displacement(&p.positions[i], &p.positions[j]);
-                    let r = x_ij.norm();
-                    if r < min_r {
-                        continue;
-                    }
-                    let sj = state(j);
-                    let dp_static = if balance {
-                        0.5 * (si.rho + sj.rho) * g.dot(&x_ij)
-                    } else {
-                        0.0
-                    };
-                    let fl = flux.pair(&si, &sj, &(x_ij / r), dp_static);
-                    s += fl.xsph * (p.masses[j] / p.densities[j] * kernel.w(r));
+        ctx.rates.xsph[..nf].par_iter_mut().enumerate().for_each(|(i, out)| {
+            let si = state(i);
+            let mut s = Vector::<D>::zeros();
+            for &j in nl.fluid_fluid.row(i) {
+                let j = j as usize;
+                let x_ij = nl.domain.displacement(&p.positions[i], &p.positions[j]);
+                let r = x_ij.norm();
+                if r < min_r {
+                    continue;
                 }
-                *out = s * eps2;
-            });
+                let sj = state(j);
+                let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
+                let fl = flux.pair(&si, &sj, &(x_ij / r), dp_static);
+                s += fl.xsph * (p.masses[j] / p.densities[j] * kernel.w(r));
+            }
+            *out = s * eps2;
+        });
         Ok(())
     }
 }

@@ -48,7 +48,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
 _CHOICES = {
     "formulation": ("riemann", "classic"),
     "wall_slip": ("no-slip", "free-slip"),
-    "integrator": ("midpoint",),
+    "integrator": ("midpoint", "kdk"),
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
@@ -98,8 +98,10 @@ class Physics:
         Expected peak flow speed in m/s, used by the automatic sound speed.
     background_pressure : float
         Pressure in Pa added to the EOS (Taylor-Green only).
-    integrator : {"midpoint"}
-        Time integrator.
+    integrator : {"midpoint", "kdk"}
+        Time integrator: explicit midpoint predictor-corrector (two rate
+        evaluations per step, PHYSICS.md 9) or kick-drift-kick velocity
+        Verlet (one evaluation per step).
     tensile_correction : float
         Monaghan 2000 artificial-pressure coefficient against clumping at
         negative pressure (0 = off, 0.2 typical).

@@ -325,6 +325,12 @@ class Simulation:
             energies=np.zeros(0) if energies is None else np.array(energies),
             neighbour_reference=np.array(self._engine.neighbour_reference()),
         )
+        acc, drho, de, xsph, valid = self._engine.cached_rates()
+        header["rates_valid"] = bool(valid)
+        arrays["header"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+        arrays.update(rate_acc=np.array(acc, dtype=float).reshape(len(acc), sc.dim), rate_drho=np.array(drho, dtype=float),
+                      rate_de=np.array(de, dtype=float),
+                      rate_xsph=np.array(xsph, dtype=float).reshape(len(xsph), sc.dim))
         directory = os.path.dirname(os.path.abspath(path))
         fd, tmp = tempfile.mkstemp(prefix=".dropsph-", suffix=".tmp", dir=directory)
         try:
@@ -384,6 +390,13 @@ class Simulation:
                 float(header["time"]), int(header["steps"]), float(header["dt"]), float(header["dt0_acoustic"]),
                 [int(c) for c in header["counters"]],
             )
+            if header.get("rates_valid") and "rate_acc" in data:
+                sim._engine.restore_rates(
+                    np.ascontiguousarray(data["rate_acc"], dtype=np.float64),
+                    np.ascontiguousarray(data["rate_drho"], dtype=np.float64),
+                    np.ascontiguousarray(data["rate_de"], dtype=np.float64),
+                    np.ascontiguousarray(data["rate_xsph"], dtype=np.float64),
+                )
             ref = data.get("neighbour_reference")
             if ref is not None and ref.size:
                 sim._engine.restore_neighbour_reference(np.ascontiguousarray(ref, dtype=np.float64))

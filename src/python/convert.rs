@@ -18,13 +18,7 @@ pub fn to_pyerr(py: Python<'_>, e: SimError) -> PyErr {
             let _ = err.value(py).setattr("field", field);
             err
         }
-        SimError::Divergence {
-            quantity,
-            particle,
-            step,
-            pass,
-            time,
-        } => {
+        SimError::Divergence { quantity, particle, step, pass, time } => {
             let err = DivergenceError::new_err(msg);
             let v = err.value(py);
             let _ = v.setattr("quantity", quantity);
@@ -48,21 +42,12 @@ pub fn scene_err(field: &str, msg: impl Into<String>) -> PyErr {
 }
 
 /// An (N, D) float64 array into vectors; shape errors name the field.
-pub fn vectors<const D: usize>(
-    field: &str,
-    a: &PyReadonlyArray2<'_, f64>,
-) -> PyResult<Vec<Vector<D>>> {
+pub fn vectors<const D: usize>(field: &str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vector<D>>> {
     let v = a.as_array();
     if v.ncols() != D {
-        return Err(scene_err(
-            field,
-            format!("must have shape (N, {D}), got {:?}", v.shape()),
-        ));
+        return Err(scene_err(field, format!("must have shape (N, {D}), got {:?}", v.shape())));
     }
-    Ok(v.rows()
-        .into_iter()
-        .map(|r| Vector::<D>::from_iterator(r.iter().copied()))
-        .collect())
+    Ok(v.rows().into_iter().map(|r| Vector::<D>::from_iterator(r.iter().copied())).collect())
 }
 
 fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Option<T>> {
@@ -72,10 +57,7 @@ fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyR
         Some(v) => v.extract::<T>().map(Some).map_err(|_| {
             PyTypeError::new_err(format!(
                 "physics option '{key}': wrong type {}",
-                v.get_type()
-                    .name()
-                    .map(|n| n.to_string())
-                    .unwrap_or_default()
+                v.get_type().name().map(|n| n.to_string()).unwrap_or_default()
             ))
         }),
     }
@@ -109,13 +91,7 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     for k in d.keys() {
         let k: String = k.extract()?;
         if !PHYSICS_KEYS.contains(&k.as_str()) {
-            return Err(scene_err(
-                &k,
-                format!(
-                    "unknown physics option; known options: {}",
-                    PHYSICS_KEYS.join(", ")
-                ),
-            ));
+            return Err(scene_err(&k, format!("unknown physics option; known options: {}", PHYSICS_KEYS.join(", "))));
         }
     }
     let mut p = PhysicsConfig::default();
@@ -123,12 +99,7 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
         p.formulation = match f.as_str() {
             "riemann" => Formulation::Riemann,
             "classic" => Formulation::Classic,
-            _ => {
-                return Err(scene_err(
-                    "formulation",
-                    format!("must be 'riemann' or 'classic', got '{f}'"),
-                ))
-            }
+            _ => return Err(scene_err("formulation", format!("must be 'riemann' or 'classic', got '{f}'"))),
         };
     }
     if let Some(v) = get(d, "riemann_limiter")? {
@@ -148,20 +119,12 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
         p.wall_slip = match s.as_str() {
             "no-slip" => WallSlip::NoSlip,
             "free-slip" => WallSlip::FreeSlip,
-            _ => {
-                return Err(scene_err(
-                    "wall_slip",
-                    format!("must be 'no-slip' or 'free-slip', got '{s}'"),
-                ))
-            }
+            _ => return Err(scene_err("wall_slip", format!("must be 'no-slip' or 'free-slip', got '{s}'"))),
         };
     }
     if let Some(v) = get::<i64>(d, "shepard_every")? {
         if v < 0 {
-            return Err(scene_err(
-                "shepard_every",
-                format!("must be >= 0 steps, got {v}"),
-            ));
+            return Err(scene_err("shepard_every", format!("must be >= 0 steps, got {v}")));
         }
         p.shepard_every = v as u64;
     }
@@ -198,12 +161,8 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     if let Some(s) = get::<String>(d, "integrator")? {
         p.integrator = match s.as_str() {
             "midpoint" => IntegratorKind::Midpoint,
-            _ => {
-                return Err(scene_err(
-                    "integrator",
-                    format!("must be 'midpoint', got '{s}'"),
-                ))
-            }
+            "kdk" => IntegratorKind::KickDriftKick,
+            _ => return Err(scene_err("integrator", format!("must be 'midpoint' or 'kdk', got '{s}'"))),
         };
     }
     Ok(p)

@@ -7,9 +7,7 @@ use crate::scene::SceneConfig;
 use crate::simulation::Simulation;
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
-use numpy::{
-    Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -51,9 +49,7 @@ fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T, String> {
 }
 
 fn internal(msg: String) -> PyErr {
-    pyo3::exceptions::PyRuntimeError::new_err(format!(
-        "dropsph internal error (please report): {msg}"
-    ))
+    pyo3::exceptions::PyRuntimeError::new_err(format!("dropsph internal error (please report): {msg}"))
 }
 
 /// Set the number of worker threads used by every simulation.
@@ -88,10 +84,7 @@ pub fn iif_force_law(r_over_h: f64) -> f64 {
 /// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa).
 #[pyfunction]
 pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64)> {
-    crate::surface_tension::CALIBRATION
-        .iter()
-        .map(|&(k, d, r, c)| (k.name(), d, r, c))
-        .collect()
+    crate::surface_tension::CALIBRATION.iter().map(|&(k, d, r, c)| (k.name(), d, r, c)).collect()
 }
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
@@ -102,12 +95,7 @@ pub struct Engine {
 
 /// Lend `len * width` f64/u8/u64 values at `ptr` to numpy, read-only,
 /// with the engine object as the owner.
-fn view2<'py>(
-    owner: &Bound<'py, Engine>,
-    ptr: *const f64,
-    rows: usize,
-    cols: usize,
-) -> Bound<'py, PyArray2<f64>> {
+fn view2<'py>(owner: &Bound<'py, Engine>, ptr: *const f64, rows: usize, cols: usize) -> Bound<'py, PyArray2<f64>> {
     // SAFETY: the buffer belongs to the engine, is never reallocated
     // (particle storage is sized once), and the array keeps the engine alive
     // through its base object, so the pointer stays valid as long as the view.
@@ -145,22 +133,13 @@ fn build<const D: usize>(
         None => None,
         Some((lo, hi)) => {
             if lo.len() != D || hi.len() != D {
-                return Err(scene_err(
-                    "domain",
-                    format!("lo and hi need {D} components"),
-                ));
+                return Err(scene_err("domain", format!("lo and hi need {D} components")));
             }
-            Some((
-                Vector::<D>::from_column_slice(&lo),
-                Vector::<D>::from_column_slice(&hi),
-            ))
+            Some((Vector::<D>::from_column_slice(&lo), Vector::<D>::from_column_slice(&hi)))
         }
     };
     if periodic.len() != D {
-        return Err(scene_err(
-            "periodic",
-            format!("needs {D} flags, got {}", periodic.len()),
-        ));
+        return Err(scene_err("periodic", format!("needs {D} flags, got {}", periodic.len())));
     }
     let mut per = [false; D];
     per.copy_from_slice(&periodic);
@@ -202,12 +181,8 @@ impl Engine {
         domain: Option<(Vec<f64>, Vec<f64>)>,
         periodic: Option<Vec<bool>>,
     ) -> PyResult<Self> {
-        let kind = KernelKind::parse(kernel).ok_or_else(|| {
-            scene_err(
-                "kernel",
-                format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'"),
-            )
-        })?;
+        let kind = KernelKind::parse(kernel)
+            .ok_or_else(|| scene_err("kernel", format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'")))?;
         let phys = super::convert::physics(physics)?;
         let periodic = periodic.unwrap_or_else(|| vec![false; dim]);
         let inner = match dim {
@@ -227,9 +202,7 @@ impl Engine {
                     phys,
                 )?;
                 Inner::D2(Box::new(
-                    py.detach(|| in_pool(|| Simulation::new(sc)))
-                        .map_err(internal)?
-                        .map_err(|e| to_pyerr(py, e))?,
+                    py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
                 ))
             }
             3 => {
@@ -248,9 +221,7 @@ impl Engine {
                     phys,
                 )?;
                 Inner::D3(Box::new(
-                    py.detach(|| in_pool(|| Simulation::new(sc)))
-                        .map_err(internal)?
-                        .map_err(|e| to_pyerr(py, e))?,
+                    py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
                 ))
             }
             _ => return Err(scene_err("dim", format!("must be 2 or 3, got {dim}"))),
@@ -384,16 +355,14 @@ impl Engine {
     #[getter]
     fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
         let e = slf.borrow();
-        let (ptr, n) =
-            with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
         drop(e);
         view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
     }
     #[getter]
     fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
         let e = slf.borrow();
-        let (ptr, n) =
-            with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
         drop(e);
         view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
     }
@@ -415,17 +384,10 @@ impl Engine {
         let shape = v.shape().to_vec();
         let dim = self.dim();
         if shape != [nf, dim] {
-            return Err(scene_err(
-                "velocities",
-                format!("must have shape ({nf}, {dim}), got {shape:?}"),
-            ));
+            return Err(scene_err("velocities", format!("must have shape ({nf}, {dim}), got {shape:?}")));
         }
         let a = v.as_array();
-        if let Some(i) = a
-            .rows()
-            .into_iter()
-            .position(|r| !r.iter().all(|c| c.is_finite()))
-        {
+        if let Some(i) = a.rows().into_iter().position(|r| !r.iter().all(|c| c.is_finite())) {
             return Err(scene_err("velocities", format!("row {i} is not finite")));
         }
         match &mut self.inner {
@@ -503,10 +465,7 @@ impl Engine {
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v >= 0.0) {
-                    return Err(scene_err(
-                        name,
-                        format!("must be a finite number >= 0, got {v}"),
-                    ));
+                    return Err(scene_err(name, format!("must be a finite number >= 0, got {v}")));
                 }
             }
         }
@@ -526,24 +485,63 @@ impl Engine {
         with_sim!(&self.inner, s => (s.dt0_acoustic, s.ctx.counters.snapshot().to_vec()))
     }
 
+    /// Internal: (acc, drho, de, xsph, valid) cached rates (checkpoints).
+    #[allow(clippy::type_complexity)]
+    fn cached_rates(&self) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>, Vec<Vec<f64>>, bool) {
+        with_sim!(&self.inner, s => {
+            let r = &s.ctx.rates;
+            (
+                r.acc.iter().map(|v| v.iter().copied().collect()).collect(),
+                r.drho.clone(),
+                r.de.clone(),
+                r.xsph.iter().map(|v| v.iter().copied().collect()).collect(),
+                s.rates_valid,
+            )
+        })
+    }
+
+    /// Internal: restore cached rates from a checkpoint.
+    fn restore_rates(
+        &mut self,
+        acc: PyReadonlyArray2<'_, f64>,
+        drho: PyReadonlyArray1<'_, f64>,
+        de: PyReadonlyArray1<'_, f64>,
+        xsph: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<()> {
+        let nf = self.n_fluid();
+        let dim = self.dim();
+        if acc.shape() != [nf, dim] || drho.len() != nf {
+            return Err(scene_err("checkpoint", "cached rates do not match the scene"));
+        }
+        let (dr, e) = (drho.as_array().to_vec(), de.as_array().to_vec());
+        macro_rules! go {
+            ($s:expr, $d:literal) => {{
+                let a = vectors::<$d>("acc", &acc)?;
+                let x = if xsph.shape()[0] == 0 { Vec::new() } else { vectors::<$d>("xsph", &xsph)? };
+                if ($s.ctx.rates.de.len() != e.len()) || ($s.ctx.rates.xsph.len() != x.len()) {
+                    return Err(scene_err("checkpoint", "cached rates do not match the physics switches"));
+                }
+                $s.restore_rates(&a, &dr, &e, &x)
+            }};
+        }
+        match &mut self.inner {
+            Inner::D2(s) => go!(s, 2),
+            Inner::D3(s) => go!(s, 3),
+        }
+        Ok(())
+    }
+
     /// Internal: positions at the last neighbour-list build (checkpoints).
     fn neighbour_reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rows: Vec<Vec<f64>> = with_sim!(&self.inner, s => s.ctx.neighbours.reference().iter().map(|v| v.iter().copied().collect()).collect());
-        PyArray2::from_vec2(py, &rows)
-            .unwrap_or_else(|_| PyArray2::zeros(py, [0, self.dim()], false))
+        PyArray2::from_vec2(py, &rows).unwrap_or_else(|_| PyArray2::zeros(py, [0, self.dim()], false))
     }
 
     /// Internal: rebuild the neighbour lists from checkpointed reference positions.
-    fn restore_neighbour_reference(
-        &mut self,
-        reference: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<()> {
+    fn restore_neighbour_reference(&mut self, reference: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
         let n = self.n_particles();
         if reference.shape() != [n, self.dim()] {
-            return Err(scene_err(
-                "checkpoint",
-                "neighbour reference positions do not match the scene",
-            ));
+            return Err(scene_err("checkpoint", "neighbour reference positions do not match the scene"));
         }
         match &mut self.inner {
             Inner::D2(s) => s.restore_neighbour_reference(&vectors::<2>("reference", &reference)?),
@@ -576,36 +574,23 @@ impl Engine {
             ));
         }
         if densities.len() != n || pressures.len() != n || counters.len() != 4 {
-            return Err(scene_err(
-                "checkpoint",
-                "scalar arrays do not match the scene",
-            ));
+            return Err(scene_err("checkpoint", "scalar arrays do not match the scene"));
         }
         let c = [counters[0], counters[1], counters[2], counters[3]];
-        let (rho, p, e) = (
-            densities.as_array().to_vec(),
-            pressures.as_array().to_vec(),
-            energies.as_array().to_vec(),
-        );
+        let (rho, p, e) = (densities.as_array().to_vec(), pressures.as_array().to_vec(), energies.as_array().to_vec());
         match &mut self.inner {
             Inner::D2(s) => {
                 if !e.is_empty() && e.len() != n {
                     return Err(scene_err("checkpoint", "energies do not match"));
                 }
-                let (x, v) = (
-                    vectors::<2>("positions", &positions)?,
-                    vectors::<2>("velocities", &velocities)?,
-                );
+                let (x, v) = (vectors::<2>("positions", &positions)?, vectors::<2>("velocities", &velocities)?);
                 s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
             }
             Inner::D3(s) => {
                 if !e.is_empty() && e.len() != n {
                     return Err(scene_err("checkpoint", "energies do not match"));
                 }
-                let (x, v) = (
-                    vectors::<3>("positions", &positions)?,
-                    vectors::<3>("velocities", &velocities)?,
-                );
+                let (x, v) = (vectors::<3>("positions", &positions)?, vectors::<3>("velocities", &velocities)?);
                 s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
             }
         }
