@@ -1,0 +1,33 @@
+"""Benchmarks (run by hand, never timed in tests).
+
+* ``python -m dropsph bench throughput``: particle-steps per second of the 2D
+  dam break at several sizes and thread counts.
+* ``python -m dropsph bench peers``: time to solution against PySPH on its
+  own 2D dam break (installs PySPH into a private virtual environment).
+* ``python -m dropsph bench accuracy``: error against reference answers and
+  cost, side by side, for every accuracy option.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import List, Optional
+
+
+def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """Register ``bench {throughput,peers,accuracy}`` on a parent parser."""
+    from . import accuracy, peers, throughput
+
+    p = sub.add_parser("bench", help="benchmarks: throughput, peers, accuracy")
+    bsub = p.add_subparsers(dest="bench", required=True)
+    throughput.add_arguments(bsub.add_parser("throughput", help="particle-steps per second"))
+    peers.add_arguments(bsub.add_parser("peers", help="time to solution against PySPH"))
+    accuracy.add_arguments(bsub.add_parser("accuracy", help="accuracy vs cost study"))
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m dropsph.bench")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_subcommands(sub)
+    args = parser.parse_args(["bench"] + list(argv) if argv is not None else None)
+    return int(args.func(args) or 0)

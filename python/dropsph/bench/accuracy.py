@@ -1,0 +1,235 @@
+"""Accuracy versus cost: every accuracy option, measured side by side.
+
+For each configuration (flux, correction, kernel, integrator) and each
+reference case at three resolutions, one run measures the error against the
+case's reference answer (PHYSICS.md 11) and the cost (wall time, time per
+particle-step, steps taken, peak memory of the run's own process). Each run
+is a fresh process, so peak memory is the run's own and runs do not share
+caches. Output: ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import multiprocessing as mp
+import os
+import resource
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Tuple
+
+import numpy as np
+
+#: Configurations: Physics overrides (and a kernel) applied on top of each
+#: case's own defaults. "riemann" is the baseline the others modify.
+CONFIGS: Dict[str, Dict[str, Any]] = {
+    "riemann": dict(formulation="riemann", riemann_limiter=True),
+    "riemann-full": dict(formulation="riemann", riemann_limiter=False),
+    "classic": dict(formulation="classic"),
+    "riemann+shepard": dict(formulation="riemann", shepard_every=20),
+    "riemann+kgc": dict(formulation="riemann", gradient_correction=True),
+    "riemann+xsph": dict(formulation="riemann", xsph=0.3),
+    "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
+    "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
+}
+
+
+def _hydrostatic(level: int, cfg: Dict[str, Any]) -> Tuple[Any, Callable, str]:
+    from .. import Simulation, analysis, scenes
+
+    H = 0.1
+    kernel = cfg.pop("kernel", "cubic")
+    sim = Simulation(scenes.hydrostatic_tank(depth=H, width=2 * H, dx=H / (10, 15, 20)[level], kernel=kernel, **cfg))
+    return sim, lambda s: s.run(5 * math.sqrt(H / 9.81)), "l2 pressure error"
+
+
+def _hydrostatic_metric(sim) -> float:
+    from .. import analysis
+
+    return analysis.hydrostatic_error(sim)["l2"]
+
+
+def _dam_break(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    a = 0.05715
+    kernel = cfg.pop("kernel", "cubic")
+    sim = Simulation(scenes.dam_break(dx=a / (10, 15, 20)[level], kernel=kernel, **cfg))
+    return sim
+
+
+def _dam_break_run(sim) -> float:
+    from .. import analysis, scenes
+
+    a = 0.05715
+    ts = math.sqrt(a / (2 * 9.81))
+    err = 0.0
+    for T, Z in scenes.MARTIN_MOYCE:
+        sim.run(T * ts)
+        err = max(err, abs(analysis.front_position(sim) / a / Z - 1))
+    return err
+
+
+def _taylor_green(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    kernel = cfg.pop("kernel", "cubic")
+    return Simulation(scenes.taylor_green(dx=1.0 / (20, 30, 40)[level], kernel=kernel, **cfg))
+
+
+def _taylor_green_run(sim) -> float:
+    t, vmax = [], []
+    fl = sim.fluid()
+    for k in range(1, 11):
+        sim.run(0.05 * k)
+        t.append(sim.time)
+        vmax.append(np.abs(np.asarray(sim.velocities)[fl]).max())
+    rate = -np.polyfit(np.array(t), np.log(np.array(vmax)), 1)[0]
+    exact = sim.scene.meta["decay_rate"]
+    return abs(rate / exact - 1)
+
+
+def _laplace(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    kernel = cfg.pop("kernel", "cubic")
+    R = 1e-3
+    return Simulation(scenes.static_drop(radius=R, dx=R / (8, 12, 16)[level], kernel=kernel, **cfg))
+
+
+def _laplace_run(sim) -> float:
+    from .. import analysis
+
+    meta = sim.scene.meta
+    sim.run(3 * meta["capillary_time"])
+    return abs(analysis.mean_interior_pressure(sim) / meta["laplace"] - 1)
+
+
+def _impact(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    kernel = cfg.pop("kernel", "cubic")
+    return Simulation(scenes.drop_impact(resolution=(20, 30, 40)[level], kernel=kernel, **cfg))
+
+
+def _impact_run(sim) -> float:
+    from .. import analysis
+
+    m = sim.scene.meta
+    errs = []
+    for ts in np.linspace(0.05, 0.3, 6):
+        sim.run(m["impact_time"] + ts * m["time_scale"])
+        errs.append(abs(analysis.spread_factor(sim) / analysis.rioboo(ts) - 1))
+    return float(np.mean(errs))
+
+
+#: case -> (builder(level, physics overrides) -> Simulation, run+metric, metric description)
+CASES: Dict[str, Tuple[Callable, Callable, str]] = {
+    "hydrostatic": (lambda lv, c: _hydrostatic(lv, c)[0], lambda s: (s.run(5 * math.sqrt(0.1 / 9.81)), _hydrostatic_metric(s))[1],
+                    "L2 pressure error at t = 5 sqrt(H/g), dx = H/10, H/15, H/20"),
+    "dam_break": (_dam_break, _dam_break_run, "max |Z/Z_MM - 1| for T <= 3.4, dx = a/10, a/15, a/20"),
+    "taylor_green": (_taylor_green, _taylor_green_run, "|decay rate / 8 pi^2 nu - 1| over t <= 0.5, L/dx = 20, 30, 40"),
+    "laplace": (_laplace, _laplace_run, "|p_in / (sigma/R) - 1| after 3 capillary times, R/dx = 8, 12, 16"),
+    "drop_impact": (_impact, _impact_run, "mean |D*/(2.8 t*^0.5) - 1| for t* in [0.05, 0.3], D/dx = 20, 30, 40"),
+}
+
+
+def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
+    """One run in this process: error and cost."""
+    import warnings
+
+    from .. import set_num_threads
+
+    warnings.simplefilter("ignore")
+    set_num_threads(threads)
+    build, measure, _ = CASES[case]
+    cfg = dict(CONFIGS[config])
+    row: Dict[str, Any] = dict(case=case, config=config, level=level)
+    try:
+        t0 = time.perf_counter()
+        sim = build(level, cfg)
+        err = measure(sim)
+        wall = time.perf_counter() - t0
+        row.update(error=float(err), wall_s=wall, steps=sim.steps, particles=sim.n_fluid,
+                   us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="")
+    except Exception as exc:  # a configuration that fails is a result too
+        row.update(error=math.nan, wall_s=math.nan, steps=0, particles=0, us_per_particle_step=math.nan,
+                   failed=f"{type(exc).__name__}: {str(exc)[:120]}")
+    row["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return row
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    p.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
+    p.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2], choices=[0, 1, 2])
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default="out/accuracy")
+    p.set_defaults(func=run)
+
+
+def write_outputs(rows: List[Dict[str, Any]], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    keys = ["case", "config", "level", "particles", "error", "wall_s", "us_per_particle_step", "steps",
+            "peak_rss_mb", "failed"]
+    with open(out / "accuracy.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in keys})
+    lines = []
+    for case in dict.fromkeys(r["case"] for r in rows):
+        lines += [f"**{case}**: {CASES[case][2]}", "",
+                  "| config | particles | error | wall s | us/particle-step | steps | peak MB |",
+                  "|---|---:|---:|---:|---:|---:|---:|"]
+        for r in (r for r in rows if r["case"] == case):
+            if r["failed"]:
+                lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | |")
+            else:
+                lines.append(f"| {r['config']} | {r['particles']} | {r['error']:.3g} | {r['wall_s']:.1f} | "
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+        lines.append("")
+    (out / "accuracy.md").write_text("\n".join(lines))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 4), squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        for k, cfg in enumerate(dict.fromkeys(r["config"] for r in rows)):
+            pts = sorted((r["wall_s"], r["error"]) for r in rows
+                         if r["case"] == case and r["config"] == cfg and not r["failed"])
+            if pts:
+                x, y = zip(*pts)
+                ax.plot(x, y, marker="osd^v<>p*h"[k % 10], label=cfg)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("error")
+        ax.set_title(case)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "pareto.png", dpi=110)
+    plt.close(fig)
+
+
+def run(args: argparse.Namespace) -> int:
+    jobs = [(c, g, lv) for c in args.cases for g in args.configs for lv in args.levels]
+    rows: List[Dict[str, Any]] = []
+    ctx = mp.get_context("spawn")
+    print(f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s)")
+    for c, g, lv in jobs:
+        with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as ex:
+            r = ex.submit(run_one, c, g, lv, args.threads).result()
+        rows.append(r)
+        status = r["failed"] or f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step"
+        print(f"  {c:13s} {g:18s} level {lv}: {status}", flush=True)
+    write_outputs(rows, Path(args.out))
+    print(f"wrote {args.out}/accuracy.csv, accuracy.md, pareto.png")
+    return 0

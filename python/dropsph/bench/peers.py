@@ -1,0 +1,84 @@
+"""Time to solution against PySPH on PySPH's own 2D dam break.
+
+PySPH 1.0b2 is installed on first use into a private virtual environment
+(it is not a dependency of dropsph and this is never run in CI). Both codes
+run the same case: column 1 m x 2 m in a 4 m tank, classic WCSPH with
+Monaghan viscosity, Wendland C2 kernel with support 2h, h = 1.3 dx,
+m = rho0 dx^2, to the same physical end time (PySPH's, after its steps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from .. import Simulation, set_num_threads
+from .throughput import dam_break_scene
+
+VENV = Path(os.environ.get("DROPSPH_PEER_VENV", Path.home() / ".cache" / "dropsph" / "pysph-venv"))
+
+
+def _peer_script() -> Path:
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        cand = parent / "shared" / "peers" / "pysph_dam_break.py"
+        if cand.exists():
+            return cand
+        cand = parent.parent / "shared" / "peers" / "pysph_dam_break.py"
+        if cand.exists():
+            return cand
+    raise FileNotFoundError("shared/peers/pysph_dam_break.py not found beside the checkout")
+
+
+def ensure_pysph() -> Path:
+    py = VENV / "bin" / "python"
+    if not py.exists():
+        print(f"installing PySPH 1.0b2 into {VENV} (one-off, a few minutes)...", flush=True)
+        subprocess.run([sys.executable, "-m", "venv", str(VENV)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "-q", "--pre", "pysph==1.0b2"], check=True)
+    return py
+
+
+def run_pysph(py: Path, dx: float, steps: int, threads: int) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), HOME=str(VENV.parent / "pysph-home"))
+    cmd = [str(py), str(_peer_script()), "--dx", str(dx), "--max-steps", str(steps), "--disable-output", "-q",
+           "-d", str(VENV.parent / "pysph-run")]
+    if threads > 1:
+        cmd.append("--openmp")
+    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
+    line = next(ln for ln in out.splitlines() if ln.startswith("BENCH"))
+    return {k: v for k, v in re.findall(r"(\w+)=(\S+)", line)}
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--dx", type=float, default=0.0125)
+    p.add_argument("--steps", type=int, default=1000, help="PySPH steps (sets the end time)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--integrator", default="kdk", choices=["kdk", "midpoint"])
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    py = ensure_pysph()
+    run_pysph(py, args.dx, 10, args.threads)  # compiles PySPH's generated code once
+    peer = run_pysph(py, args.dx, args.steps, args.threads)
+    t_end = float(peer["t_end"])
+    peer_s = float(peer["solve_s"])
+    set_num_threads(args.threads)
+    n_fluid = int(round(2.0 / args.dx**2))
+    sim = Simulation(dam_break_scene(n_fluid, "classic", args.integrator))
+    t0 = time.perf_counter()
+    sim.run(t_end)
+    ours = time.perf_counter() - t0
+    print(f"peer case: 2D dam break, dx = {args.dx}, t_end = {t_end:.4g} s, {args.threads} thread(s)")
+    print(f"  PySPH 1.0b2 : {peer_s:8.2f} s  ({peer['steps']} steps, {peer['npart']} particles, "
+          f"{float(peer['particle_steps_per_s']) / 1e6:.2f} M particle-steps/s)")
+    print(f"  dropsph     : {ours:8.2f} s  ({sim.steps} steps, {sim.n_particles} particles, "
+          f"{sim.n_particles * sim.steps / ours / 1e6:.2f} M particle-steps/s, {args.integrator})")
+    print(f"  time-to-solution ratio PySPH/dropsph = {peer_s / ours:.2f}")
+    return 0
