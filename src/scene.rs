@@ -183,6 +183,9 @@ impl<const D: usize> SceneConfig<D> {
         if !finite_pos(self.dx) {
             return Err(e("dx", format!("must be a positive finite length in m, got {}", self.dx)));
         }
+        if !(1e-9..=1e3).contains(&self.dx) {
+            return Err(e("dx", format!("{} m is outside the supported range [1e-9, 1e3] m", self.dx)));
+        }
         if !(self.smoothing_ratio.is_finite() && self.smoothing_ratio >= 0.9 && self.smoothing_ratio <= 3.0) {
             return Err(e(
                 "smoothing_ratio",

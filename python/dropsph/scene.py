@@ -20,7 +20,7 @@ STANDARD_GRAVITY = 9.81
 #: Every option of :class:`Physics` with its default. ``None`` for
 #: ``gravity`` means standard gravity along -y (2D) or -z (3D); ``None`` for
 #: ``artificial_viscosity`` means 0 for the Riemann formulation (its own
-#: dissipation plays that role) and 0.05 for the classic one (PHYSICS.md 5.1).
+#: dissipation plays that role) and 0.1 for the classic one (as PySPH) (PHYSICS.md 5.1).
 PHYSICS_DEFAULTS: Dict[str, Any] = {
     "formulation": "riemann",
     "riemann_limiter": True,
@@ -68,7 +68,7 @@ class Physics:
     limiter_eta : float
         Limiter coefficient eta (default 3).
     artificial_viscosity : float or None
-        Monaghan alpha; None = 0 (Riemann) or 0.05 (classic).
+        Monaghan alpha; None = 0 (Riemann) or 0.1 (classic).
     artificial_viscosity_beta : float
         Monaghan beta.
     viscosity : float or None
@@ -138,7 +138,10 @@ class Physics:
             value = int(value)
         elif name == "gravity":
             if value is not None:
-                g = np.asarray(value, dtype=float)
+                try:
+                    g = np.asarray(value, dtype=float)
+                except (TypeError, ValueError):
+                    raise TypeError(f"gravity: must be a sequence of 2 or 3 numbers in m/s^2, got {value!r}") from None
                 if g.ndim != 1 or g.size not in (2, 3) or not np.all(np.isfinite(g)):
                     raise SceneError(f"gravity: must be 2 or 3 finite components in m/s^2, got {value!r}")
                 value = tuple(float(x) for x in g)
@@ -157,6 +160,31 @@ class Physics:
 
     def __setattr__(self, name: str, value: Any) -> None:
         self._set(name, value)
+
+    @classmethod
+    def preset(cls, name: str, **options: Any) -> "Physics":
+        """Named physics sets (PHYSICS.md 10.2, 13), with optional overrides.
+
+        * ``"default"``: Riemann SPH with the low-dissipation limiter, Morris
+          viscosity of water, XSPH 0.3, Shepard every 20 steps, guarded
+          gradient correction, Monaghan artificial pressure 0.2 (against
+          pairing of surface particles; not in the paper).
+        * ``"paper"``: the paper-faithful variant: full acoustic Riemann
+          solver (phi = 1) with Monaghan alpha = 0.02 (an assumption: the
+          paper gives no alpha), otherwise as ``"default"``.
+        * ``"classic"``: classical WCSPH with Monaghan alpha = 0.1 (as PySPH), no
+          corrections.
+        """
+        presets: Dict[str, Dict[str, Any]] = {
+            "default": dict(formulation="riemann", riemann_limiter=True, viscosity=1e-3, xsph=0.3,
+                            shepard_every=20, gradient_correction=True, tensile_correction=0.2),
+            "paper": dict(formulation="riemann", riemann_limiter=False, artificial_viscosity=0.02, viscosity=1e-3,
+                          xsph=0.3, shepard_every=20, gradient_correction=True, tensile_correction=0.2),
+            "classic": dict(formulation="classic", artificial_viscosity=0.1),
+        }
+        if name not in presets:
+            raise SceneError(f"preset: unknown preset {name!r}; known: {', '.join(presets)}")
+        return cls(**{**presets[name], **options})
 
     def replace(self, **options: Any) -> "Physics":
         """A copy with some options changed."""
@@ -177,7 +205,7 @@ class Physics:
             raise SceneError(f"gravity: needs {dim} components for a {dim}D scene, got {d['gravity']}")
         d["gravity"] = list(d["gravity"])
         if d["artificial_viscosity"] is None:
-            d["artificial_viscosity"] = 0.05 if d["formulation"] == "classic" else 0.0
+            d["artificial_viscosity"] = 0.1 if d["formulation"] == "classic" else 0.0
         return d
 
     def __eq__(self, other: object) -> bool:

@@ -363,7 +363,10 @@ def drop_impact(
     physics : Physics, optional
         Replaces the defaults (PHYSICS.md 10.2: Riemann with limiter,
         Morris viscosity, XSPH 0.3, Shepard every 20 steps, gradient
-        correction, IIF, c0 = 75 m/s, no-slip wall).
+        correction, IIF, c0 = 75 m/s, no-slip wall) plus Monaghan's
+        artificial pressure 0.2: without it, neighbouring surface particles
+        pair up under the IIF tension within a few hundred steps at We >=
+        2000 (measured), which the clumping guard rejects.
     relax : bool
         Relax the drop alone first (no gravity, no wall, damped) for
         ``relax_time`` (default 20 R / c0).
@@ -387,7 +390,7 @@ def drop_impact(
     defaults = dict(
         formulation="riemann", riemann_limiter=True, viscosity=viscosity, xsph=0.3, shepard_every=20,
         gradient_correction=True, surface_tension=surface_tension, contact_angle=contact_angle,
-        sound_speed=sound_speed, wall_slip="no-slip",
+        sound_speed=sound_speed, wall_slip="no-slip", tensile_correction=0.2,
     )
     phys = _physics(physics, defaults, overrides)
     pts = drop_particles(dim, R, dx)
