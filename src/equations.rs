@@ -10,13 +10,17 @@
 
 use crate::diagnostics::Counters;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Matrix, Pass, WallSlip};
+use crate::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
 use crate::riemann::{Flux, SideState};
 use crate::viscosity::{monaghan_pi, morris_factor};
 use rayon::prelude::*;
 
-pub struct FluidRatesPass<F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
+pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
     pub flux: F,
+    /// Scratch: each particle's pair-loop inputs packed together (one cache
+    /// line in 2D), refreshed at the start of every evaluation, so a
+    /// neighbour costs one memory fetch instead of five.
+    pub packed: Vec<Packed<D>>,
     /// The scene has walls (only for `effects`: without walls the wall
     /// rows are empty and cost nothing).
     pub walls: bool,
@@ -24,16 +28,28 @@ pub struct FluidRatesPass<F, const VISC: bool, const ENERGY: bool, const KGC: bo
     pub tensile: bool,
 }
 
+/// Pair-loop inputs of one particle.
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub struct Packed<const D: usize> {
+    pub x: Vector<D>,
+    pub v: Vector<D>,
+    pub rho: f64,
+    pub p: f64,
+    pub c: f64,
+    pub m: f64,
+}
+
 struct Out<const D: usize> {
     drho: f64,
     acc: Vector<D>,
     de: f64,
-    coincident: u64,
+    stats: PairStats,
 }
 
-impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F, VISC, ENERGY, KGC> {
+impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<D, F, VISC, ENERGY, KGC> {
     #[inline(always)]
-    fn particle<const D: usize>(&self, ctx: &Context<D>, i: usize) -> Out<D>
+    fn particle(&self, ctx: &Context<D>, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
@@ -53,29 +69,35 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F,
         let xi = p.positions[i];
         let si = SideState { v: p.velocities[i], rho: p.densities[i], p: p.pressures[i], c: eos.sound(p.densities[i]) };
         let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
-        let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, coincident: 0 };
+        let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, stats: PairStats::default() };
+        let mut wall_sum = 0.0;
 
         // fluid neighbours
         for &j in nl.fluid_fluid.row(i) {
             let j = j as usize;
-            let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+            let q = &pk[j];
+            let x_ij = nl.domain.displacement(&xi, &q.x);
             let r2 = x_ij.norm_squared();
+            if r2 < out.stats.min_r2 {
+                out.stats.min_r2 = r2;
+                out.stats.pair = (i as u32, j as u32);
+            }
             if r2 >= max_r2 {
                 continue;
             }
             if r2 < min_r2 {
-                out.coincident += 1;
+                out.stats.coincident += 1;
                 continue;
             }
             let r = r2.sqrt();
             let e_ij = x_ij / r;
             let grad = x_ij * kernel.dw_over_r(r);
-            let rho_j = p.densities[j];
-            let sj = SideState { v: p.velocities[j], rho: rho_j, p: p.pressures[j], c: eos.sound(rho_j) };
+            let rho_j = q.rho;
+            let sj = SideState { v: q.v, rho: rho_j, p: q.p, c: q.c };
             let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
             let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
-            let m_j = p.masses[j];
+            let m_j = q.m;
             let v_ij = si.v - sj.v;
             let pi = if av {
                 monaghan_pi(prm.av_alpha, prm.av_beta, &v_ij, &x_ij, r2, h, 0.5 * (si.c + sj.c), 0.5 * (si.rho + rho_j))
@@ -118,32 +140,29 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F,
         let nf = p.n_fluid;
         for &w in nl.fluid_wall.row(i) {
             let w = w as usize;
-            let x_ij = nl.domain.displacement(&xi, &p.positions[w]);
+            let q = &pk[w];
+            let x_ij = nl.domain.displacement(&xi, &q.x);
             let r2 = x_ij.norm_squared();
             if r2 >= max_r2 {
                 continue;
             }
             if r2 < min_r2 {
-                out.coincident += 1;
+                out.stats.coincident += 1;
                 continue;
             }
             let r = r2.sqrt();
+            wall_sum += kernel.w(r);
             let e_ij = x_ij / r;
             let grad = x_ij * kernel.dw_over_r(r);
-            let rho_w = p.densities[w];
-            let sw = SideState {
-                v: self.flux.wall_side_velocity(&si.v),
-                rho: rho_w,
-                p: p.pressures[w],
-                c: eos.sound(rho_w),
-            };
+            let rho_w = q.rho;
+            let sw = SideState { v: self.flux.wall_side_velocity(&si.v), rho: rho_w, p: q.p, c: q.c };
             let g = if KGC { li * grad } else { grad };
             let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
-            let m_w = p.masses[w];
+            let m_w = q.m;
             let pi = if av {
                 // the wall's own velocity for the artificial viscosity
-                let v_iw = si.v - p.velocities[w];
+                let v_iw = si.v - q.v;
                 monaghan_pi(prm.av_alpha, prm.av_beta, &v_iw, &x_ij, r2, h, 0.5 * (si.c + sw.c), 0.5 * (si.rho + rho_w))
             } else {
                 0.0
@@ -162,12 +181,14 @@ impl<F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<F,
                 }
             }
         }
+        out.stats.max_wall_sum = wall_sum;
+        out.stats.wall_particle = i as u32;
         out
     }
 }
 
 impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
-    for FluidRatesPass<F, VISC, ENERGY, KGC>
+    for FluidRatesPass<D, F, VISC, ENERGY, KGC>
 {
     fn name(&self) -> &'static str {
         "fluid_rates"
@@ -193,35 +214,58 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
+        let n = ctx.particles.len();
+        let mut packed = std::mem::take(&mut self.packed);
+        if packed.len() != n {
+            packed =
+                vec![Packed { x: Vector::<D>::zeros(), v: Vector::<D>::zeros(), rho: 0.0, p: 0.0, c: 0.0, m: 0.0 }; n];
+        }
+        {
+            let (p, eos) = (&ctx.particles, &ctx.eos);
+            packed.par_iter_mut().enumerate().for_each(|(k, q)| {
+                let rho = p.densities[k];
+                *q = Packed {
+                    x: p.positions[k],
+                    v: p.velocities[k],
+                    rho,
+                    p: p.pressures[k],
+                    c: eos.sound(rho),
+                    m: p.masses[k],
+                };
+            });
+        }
         let mut rates = std::mem::take(&mut ctx.rates);
         let this = &*self;
         let c = &*ctx;
-        let coincident: u64 = if ENERGY {
+        let pk = &packed[..];
+        let stats: PairStats = if ENERGY {
             (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
                 .into_par_iter()
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
-                    let o = this.particle(c, i);
+                    let o = this.particle(c, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
                     *de = o.de;
-                    o.coincident
+                    o.stats
                 })
-                .sum()
+                .reduce(PairStats::default, PairStats::combine)
         } else {
             (&mut rates.drho[..nf], &mut rates.acc[..nf])
                 .into_par_iter()
                 .enumerate()
                 .map(|(i, (dr, a))| {
-                    let o = this.particle(c, i);
+                    let o = this.particle(c, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
-                    o.coincident
+                    o.stats
                 })
-                .sum()
+                .reduce(PairStats::default, PairStats::combine)
         };
         ctx.rates = rates;
-        Counters::add(&ctx.counters.coincident_pairs, coincident);
+        self.packed = packed;
+        Counters::add(&ctx.counters.coincident_pairs, stats.coincident);
+        ctx.pair_stats = stats;
         Ok(())
     }
 }

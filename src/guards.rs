@@ -105,37 +105,45 @@ pub fn check<const D: usize>(
     let dx = ctx.params.dx;
     let step = ctx.step;
 
+    // The pair statistics come from the last fluid-rates evaluation (the
+    // loop has every distance already), so the guards cost no extra pass.
+    let stats = ctx.pair_stats;
+
     // wall penetration: the wall's kernel sum at the particle exceeds that
     // of a point `penetration` dx below a flat wall surface. The wall sum
     // depends only on where the particle is relative to the fixed wall
     // lattice, so this is a depth test that also holds at corners.
-    if p.n_wall() > 0 {
-        let kernel = ctx.kernel;
-        let critical = flat_wall_sum::<D>(&kernel, dx, limits.penetration);
+    if p.n_wall() > 0 && stats.wall_particle != u32::MAX {
+        let critical = flat_wall_sum::<D>(&ctx.kernel, dx, limits.penetration);
         let vol = dx.powi(D as i32);
-        let bad: Vec<usize> = (0..nf)
-            .into_par_iter()
-            .filter(|&i| {
-                let s: f64 = nl
-                    .fluid_wall
-                    .row(i)
-                    .iter()
-                    .map(|&w| kernel.w(nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm()))
-                    .sum();
-                s * vol > critical
-            })
-            .collect();
-        if !bad.is_empty() {
+        if stats.max_wall_sum * vol > critical {
+            // rare path: collect every offender for the message
+            let kernel = ctx.kernel;
+            let bad: Vec<usize> = (0..nf)
+                .into_par_iter()
+                .filter(|&i| {
+                    let s: f64 = nl
+                        .fluid_wall
+                        .row(i)
+                        .iter()
+                        .map(|&w| kernel.w(nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm()))
+                        .sum();
+                    s * vol > critical
+                })
+                .collect();
+            let worst = stats.wall_particle as usize;
             return Err(SimError::Stability {
                 hazard: "wall penetration".into(),
                 step,
                 message: format!(
-                    "{} fluid particle(s) are more than {} dx below the wall surface (ids {}); \
+                    "{} fluid particle(s) are more than {} dx below the wall surface (ids {}; deepest id {} at {:?}); \
                      likely causes: dt too large (lower cfl), sound speed too low for the impact speed, \
                      or too few wall layers",
-                    bad.len(),
+                    bad.len().max(1),
                     limits.penetration,
-                    ctx.id_list(&bad)
+                    ctx.id_list(&bad),
+                    p.ids[worst],
+                    p.positions[worst].as_slice()
                 ),
             });
         }
@@ -182,20 +190,8 @@ pub fn check<const D: usize>(
     }
 
     // minimum fluid pair distance
-    let (pair, rmin) = (0..nf)
-        .into_par_iter()
-        .map(|i| {
-            let mut best = (i, usize::MAX, f64::INFINITY);
-            for &j in nl.fluid_fluid.row(i) {
-                let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
-                if r < best.2 {
-                    best = (i, j as usize, r);
-                }
-            }
-            best
-        })
-        .map(|(i, j, r)| ((i, j), r))
-        .reduce(|| ((0, usize::MAX), f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+    let rmin = stats.min_r2.sqrt();
+    let pair = (stats.pair.0 as usize, stats.pair.1 as usize);
     if rmin.is_finite() {
         let rel = rmin / dx;
         counters.min_pair_distance =

@@ -26,6 +26,9 @@
 //! - [`guards`] run-time stability guards (penetration, compression, clumping)
 //! - [`error`] error types
 
+// Index loops over the D axes read more clearly than iterator chains here.
+#![allow(clippy::needless_range_loop)]
+
 pub mod corrections;
 pub mod diagnostics;
 pub mod eos;

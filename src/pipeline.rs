@@ -62,6 +62,52 @@ pub struct Rates<const D: usize> {
     pub xsph: Vec<Vector<D>>,
 }
 
+/// Pair statistics gathered for free by the fluid-rates loop (it already
+/// has every pair distance), read by the stability guards.
+#[derive(Clone, Copy, Debug)]
+pub struct PairStats {
+    /// Smallest fluid-fluid pair distance squared, and the pair.
+    pub min_r2: f64,
+    pub pair: (u32, u32),
+    /// Largest wall kernel sum sum_w W_iw (times V_w gives the wall fraction)
+    /// and its fluid particle.
+    pub max_wall_sum: f64,
+    pub wall_particle: u32,
+    pub coincident: u64,
+}
+
+impl Default for PairStats {
+    fn default() -> Self {
+        Self {
+            min_r2: f64::INFINITY,
+            pair: (u32::MAX, u32::MAX),
+            max_wall_sum: 0.0,
+            wall_particle: u32::MAX,
+            coincident: 0,
+        }
+    }
+}
+
+impl PairStats {
+    /// Order-independent combination (ties go to the lower index), so the
+    /// result does not depend on how rayon splits the work.
+    pub fn combine(a: Self, b: Self) -> Self {
+        let (min_r2, pair) = if b.min_r2 < a.min_r2 || (b.min_r2 == a.min_r2 && b.pair < a.pair) {
+            (b.min_r2, b.pair)
+        } else {
+            (a.min_r2, a.pair)
+        };
+        let (max_wall_sum, wall_particle) = if b.max_wall_sum > a.max_wall_sum
+            || (b.max_wall_sum == a.max_wall_sum && b.wall_particle < a.wall_particle)
+        {
+            (b.max_wall_sum, b.wall_particle)
+        } else {
+            (a.max_wall_sum, a.wall_particle)
+        };
+        Self { min_r2, pair, max_wall_sum, wall_particle, coincident: a.coincident + b.coincident }
+    }
+}
+
 /// Everything the passes share.
 pub struct Context<const D: usize> {
     pub particles: Particles<D>,
@@ -76,6 +122,8 @@ pub struct Context<const D: usize> {
     /// empty unless viscosity is on with no-slip walls.
     pub wall_velocity: Vec<Vector<D>>,
     pub counters: Counters,
+    /// From the last fluid-rates evaluation.
+    pub pair_stats: PairStats,
     pub step: u64,
     pub time: f64,
 }

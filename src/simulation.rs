@@ -46,14 +46,30 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     kgc: bool,
 ) -> Box<dyn Pass<D>> {
     match (visc, energy, kgc) {
-        (false, false, false) => Box::new(FluidRatesPass::<F, false, false, false> { flux, walls, tensile }),
-        (false, false, true) => Box::new(FluidRatesPass::<F, false, false, true> { flux, walls, tensile }),
-        (false, true, false) => Box::new(FluidRatesPass::<F, false, true, false> { flux, walls, tensile }),
-        (false, true, true) => Box::new(FluidRatesPass::<F, false, true, true> { flux, walls, tensile }),
-        (true, false, false) => Box::new(FluidRatesPass::<F, true, false, false> { flux, walls, tensile }),
-        (true, false, true) => Box::new(FluidRatesPass::<F, true, false, true> { flux, walls, tensile }),
-        (true, true, false) => Box::new(FluidRatesPass::<F, true, true, false> { flux, walls, tensile }),
-        (true, true, true) => Box::new(FluidRatesPass::<F, true, true, true> { flux, walls, tensile }),
+        (false, false, false) => {
+            Box::new(FluidRatesPass::<D, F, false, false, false> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (false, false, true) => {
+            Box::new(FluidRatesPass::<D, F, false, false, true> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (false, true, false) => {
+            Box::new(FluidRatesPass::<D, F, false, true, false> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (false, true, true) => {
+            Box::new(FluidRatesPass::<D, F, false, true, true> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (true, false, false) => {
+            Box::new(FluidRatesPass::<D, F, true, false, false> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (true, false, true) => {
+            Box::new(FluidRatesPass::<D, F, true, false, true> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (true, true, false) => {
+            Box::new(FluidRatesPass::<D, F, true, true, false> { flux, walls, tensile, packed: Vec::new() })
+        }
+        (true, true, true) => {
+            Box::new(FluidRatesPass::<D, F, true, true, true> { flux, walls, tensile, packed: Vec::new() })
+        }
     }
 }
 
@@ -204,6 +220,7 @@ impl<const D: usize> Simulation<D> {
             correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
             wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             counters: Counters::default(),
+            pair_stats: Default::default(),
             step: 0,
             time: 0.0,
         };
