@@ -18,6 +18,7 @@
 //! - [`surface_tension`] IIF surface tension and its calibration
 //! - [`walls`] Adami dummy-particle walls
 //! - [`xsph`] XSPH position correction
+//! - [`shifting`] particle shifting (optional, not in the paper)
 //! - [`integrator`] midpoint predictor-corrector and adaptive dt
 //! - [`pipeline`] passes, the shared context, timings
 //! - [`scene`] scene description and validation
@@ -42,6 +43,7 @@ pub mod particles;
 pub mod pipeline;
 pub mod riemann;
 pub mod scene;
+pub mod shifting;
 pub mod simulation;
 pub mod surface_tension;
 pub mod viscosity;

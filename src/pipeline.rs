@@ -124,6 +124,8 @@ pub struct Context<const D: usize> {
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
     pub pair_stats: PairStats,
+    /// The time step of the last completed step (post-step passes).
+    pub last_dt: f64,
     pub step: u64,
     pub time: f64,
 }

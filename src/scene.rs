@@ -61,6 +61,8 @@ pub struct PhysicsConfig {
     pub hydrostatic_balance: bool,
     /// Monaghan 2000 artificial pressure coefficient (0 = off, 0.2 typical).
     pub tensile_correction: f64,
+    /// Particle-shifting coefficient A (0 = off, 2 typical).
+    pub shifting: f64,
 }
 
 impl Default for PhysicsConfig {
@@ -87,6 +89,7 @@ impl Default for PhysicsConfig {
             integrator: IntegratorKind::Midpoint,
             hydrostatic_balance: true,
             tensile_correction: 0.0,
+            shifting: 0.0,
         }
     }
 }
@@ -263,6 +266,7 @@ impl<const D: usize> SceneConfig<D> {
             ("artificial_viscosity_beta", ph.artificial_viscosity_beta),
             ("limiter_eta", ph.limiter_eta),
             ("tensile_correction", ph.tensile_correction),
+            ("shifting", ph.shifting),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(e(name, format!("must be >= 0, got {v}")));
@@ -337,24 +341,29 @@ impl<const D: usize> SceneConfig<D> {
         let mut all = self.wall_positions.clone();
         let nw = all.len();
         all.extend_from_slice(&self.fluid_positions);
-        // fluid closer than dx/2 to a wall particle lies inside the wall
-        let mut grid = CellGrid::new(dx, dom);
+        // fluid inside or below a wall: its wall kernel sum exceeds that of a
+        // point 0.1 dx below a flat wall surface (the depth test of the
+        // penetration guard, which also holds between lattice sites)
+        let mut grid = CellGrid::new(2.0 * self.h(), dom);
         grid.rebuild(&all, 0..nw);
+        let kernel = crate::kernel::Kernel::new(self.kernel, self.h(), D);
+        let critical = crate::guards::flat_wall_sum::<D>(&kernel, dx, 0.1);
+        let vol = dx.powi(D as i32);
         let mut out = Vec::new();
         for (i, x) in self.fluid_positions.iter().enumerate() {
             out.clear();
-            grid.query(&all, x, 0.5 * dx * (1.0 - 1e-9), u32::MAX, &mut out);
-            if !out.is_empty() {
+            grid.query(&all, x, 2.0 * self.h(), u32::MAX, &mut out);
+            let s: f64 = out.iter().map(|&w| kernel.w(dom.displacement(x, &all[w as usize]).norm())).sum::<f64>() * vol;
+            let touching = out.iter().any(|&w| dom.displacement(x, &all[w as usize]).norm() < 0.5 * dx * (1.0 - 1e-9));
+            if s > critical || touching {
                 return Err(SimError::scene(
                     "fluid_positions",
-                    format!(
-                        "fluid particle {i} at {:?} lies inside a wall (closer than dx/2 to wall particle {})",
-                        x.as_slice(),
-                        out[0]
-                    ),
+                    format!("fluid particle {i} at {:?} lies inside or below a wall", x.as_slice()),
                 ));
             }
         }
+        let mut grid = CellGrid::new(dx, dom);
+        grid.rebuild(&all, 0..nw);
         // thickness along each lattice axis, from every exposed wall face
         let need = self.required_wall_layers();
         let has_wall_at = |p: &Vector<D>, out: &mut Vec<u32>| {

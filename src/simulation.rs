@@ -205,6 +205,9 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
+        if ph.shifting > 0.0 {
+            post.push(Box::new(crate::shifting::ShiftingPass { coefficient: ph.shifting, shift: Vec::new() }));
+        }
         if ph.shepard_every > 0 {
             post.push(Box::new(ShepardPass { every: ph.shepard_every }));
         }
@@ -221,6 +224,7 @@ impl<const D: usize> Simulation<D> {
             wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),
+            last_dt: 0.0,
             step: 0,
             time: 0.0,
         };
@@ -363,6 +367,7 @@ impl<const D: usize> Simulation<D> {
     /// Post-step passes, guards and the next dt; the step counters are
     /// already advanced (the caller undoes them on error).
     fn finish_step(&mut self) -> Result<(), SimError> {
+        self.ctx.last_dt = self.dt;
         self.pipeline.after_step(&mut self.ctx)?;
         self.check_state("post-step")?;
         let t0 = Instant::now();

@@ -27,85 +27,211 @@ def kernel_w(r: np.ndarray, h: float, dim: int, kernel: str = "cubic") -> np.nda
     return a * w
 
 
-def interpolate(sim: Any, point: Sequence[float], quantity: str = "pressure", particles: str = "fluid",
-                min_support: float = 0.25) -> float:
-    """Shepard interpolation sum p_j V_j W / sum V_j W at ``point`` over the chosen
-    particles (PHYSICS.md 10.3). NaN when the fluid Shepard sum sum V_j W is below
-    ``min_support`` (no fluid there); for ``particles="wall"`` NaN when the
-    wall particles in range have no fluid support (zero wall pressure is then
-    not a measurement)."""
-    x = np.asarray(sim.positions)
-    kinds = np.asarray(sim.kinds)
-    h = sim.smoothing_length
-    dim = sim.dim
-    kernel = sim.scene.kernel
-    d = np.linalg.norm(x - np.asarray(point, dtype=float), axis=1)
-    near = d < 2 * h
-    vol = np.asarray(sim.masses)[near] / np.asarray(sim.densities)[near]
+def _kernel_w0(h: float, dim: int, kernel: str) -> float:
+    return float(kernel_w(np.zeros(1), h, dim, kernel)[0])
+
+
+def interpolate_arrays(positions: np.ndarray, values: np.ndarray, volumes: np.ndarray, kinds: np.ndarray,
+                       point: Sequence[float], h: float, dim: int, kernel: str = "cubic",
+                       particles: str = "fluid", min_support: float = 0.25) -> float:
+    """Shepard interpolation of ``values`` at ``point`` from plain arrays
+    (PHYSICS.md 10.3); see :func:`interpolate` for the rules.
+
+    ``positions`` (N, dim), ``values``, ``volumes`` = m/rho and ``kinds``
+    (0 fluid, 1 wall) of all particles; ``h`` the smoothing length.
+    """
+    x = np.asarray(positions, dtype=float)
+    kinds = np.asarray(kinds)
+    pt = np.asarray(point, dtype=float)
+    if particles not in ("fluid", "wall", "all"):
+        raise ValueError(f"particles: must be 'fluid', 'wall' or 'all', got {particles!r}")
+    d = np.linalg.norm(x - pt, axis=1)
+    near = np.flatnonzero(d < 2 * h)
+    vol = np.asarray(volumes, dtype=float)[near]
     w = kernel_w(d[near], h, dim, kernel)
     k = kinds[near]
-    fluid_support = float(np.sum((vol * w)[k == 0]))
+    vw = vol * w
+    fluid_support = float(np.sum(vw[k == 0]))
     if particles == "fluid":
         sel = k == 0
         if fluid_support < min_support:
             return math.nan
-    elif particles == "wall":
-        sel = k == 1
-        # wall particles get their pressure from fluid within 2h of them
-        xf = x[kinds == 0]
-        if not np.any(np.linalg.norm(xf - np.asarray(point, dtype=float), axis=1) < 4 * h):
-            return math.nan
-    else:
-        sel = np.ones_like(k, dtype=bool)
+    elif particles == "all":
+        sel = np.ones(len(near), dtype=bool)
         if fluid_support < min_support:
             return math.nan
-    q = np.asarray(sim.pressures if quantity == "pressure" else sim.densities)[near][sel]
-    den = float(np.sum(vol[sel] * w[sel]))
-    if den <= 1e-12:
+    else:
+        # A wall particle's pressure is a measurement only when it has fluid
+        # within its kernel (Adami extrapolation, PHYSICS.md 8); without it the
+        # core sets p_w = 0, which is a convention, not a value. Interpolate
+        # over the supported wall neighbours; NaN when there are none.
+        sel = k == 1
+        if np.any(sel):
+            fl = np.flatnonzero(kinds == 0)
+            xf = x[fl]
+            xf = xf[np.linalg.norm(xf - pt, axis=1) < 4 * h]
+            wall_pts = x[near[sel]]
+            if len(xf):
+                dwf = np.linalg.norm(wall_pts[:, None, :] - xf[None, :, :], axis=2)
+                wsum = kernel_w(dwf, h, dim, kernel).sum(axis=1)
+            else:
+                wsum = np.zeros(len(wall_pts))
+            supported = wsum > 1e-12 * _kernel_w0(h, dim, kernel)
+            sel[np.flatnonzero(sel)[~supported]] = False
+        if not np.any(sel):
+            return math.nan
+    den = float(np.sum(vw[sel]))
+    if den <= 1e-300:
         return math.nan
-    return float(np.sum(q * vol[sel] * w[sel]) / den)
+    q = np.asarray(values, dtype=float)[near][sel]
+    return float(np.sum(q * vw[sel]) / den)
+
+
+def interpolate(sim: Any, point: Sequence[float], quantity: str = "pressure", particles: str = "fluid",
+                min_support: float = 0.25) -> float:
+    """Shepard interpolation sum q_j V_j W / sum V_j W at ``point`` (PHYSICS.md 10.3).
+
+    Parameters
+    ----------
+    sim : Simulation
+        The running simulation.
+    point : sequence of float
+        Sampling position in m.
+    quantity : {"pressure", "density"}
+        What to interpolate.
+    particles : {"fluid", "wall", "all"}
+        The set J of particles used: fluid (P1), fluid and wall (P2), wall (P3).
+    min_support : float
+        For "fluid" and "all": NaN when the fluid Shepard sum
+        sum_fluid V_j W is below this (no fluid there, yet or any more).
+
+    For ``particles="wall"`` only wall particles with fluid in their kernel
+    enter (the others carry p_w = 0 by convention); NaN when none has.
+    Shepard interpolation reproduces constant fields exactly, and linear
+    fields exactly where the particle arrangement is symmetric about the
+    point (first moment zero).
+    """
+    if quantity not in ("pressure", "density"):
+        raise ValueError(f"quantity: must be 'pressure' or 'density', got {quantity!r}")
+    values = sim.pressures if quantity == "pressure" else sim.densities
+    return interpolate_arrays(
+        np.asarray(sim.positions), np.asarray(values), np.asarray(sim.masses) / np.asarray(sim.densities),
+        np.asarray(sim.kinds), point, sim.smoothing_length, sim.dim, sim.scene.kernel, particles, min_support,
+    )
 
 
 def spread_factor(sim: Any = None, *, positions: Optional[np.ndarray] = None, dx: Optional[float] = None,
-                  diameter: Optional[float] = None, wall_surface: float = 0.0, band: float = 1.5,
-                  max_gap: float = 2.0) -> float:
+                  diameter: Optional[float] = None, wall_surface: Optional[float] = None, band: float = 1.5,
+                  max_gap: float = 2.0, centre: float = 0.0) -> float:
     """Spread factor D* = D_c / D of PHYSICS.md 10.3.
 
-    The contact set is the fluid within ``band`` dx above the wall surface;
-    starting from the particle nearest x = 0 it is extended left and right
-    while consecutive gaps (sorted by x) are at most ``max_gap`` dx, so
-    detached droplets are excluded. D_c = x_right - x_left + dx. Returns 0
-    for an empty band. Give a simulation, or ``positions`` (fluid only),
-    ``dx`` and ``diameter``.
+    The contact set S is the fluid within ``band`` dx above the wall surface
+    (y_i - y_s < band dx). 2D: S is sorted by x and, starting from the
+    particle nearest x = ``centre``, extended left and right while
+    consecutive gaps are at most ``max_gap`` dx, so detached droplets are
+    excluded; D_c = x_right - x_left + dx. 3D: the same walk on the
+    horizontal distance r from the impact axis, outwards from the particle
+    nearest the axis; D_c = 2 r_max + dx. Returns 0 for an empty band.
+
+    Parameters
+    ----------
+    sim : Simulation, optional
+        Reads the fluid positions, dx, the diameter and the wall surface
+        from the scene (``meta["diameter"]``, ``meta["wall_surface"]``).
+    positions : array (N, dim), optional
+        Fluid positions (instead of ``sim``); the last axis points up.
+    dx, diameter : float, optional
+        Particle spacing and drop diameter in m (required without ``sim``).
+    wall_surface : float, optional
+        Height y_s of the wall surface (default the scene's, or 0).
+    band, max_gap : float
+        Contact band height and largest contiguous gap, in dx.
+    centre : float
+        Horizontal position of the impact axis (x in 2D; in 3D x = y = centre).
     """
     if sim is not None:
         fl = np.asarray(sim.kinds) == 0
-        positions = np.asarray(sim.positions)[fl]
+        positions = np.asarray(sim.positions)[fl] if positions is None else positions
         dx = sim.scene.dx if dx is None else dx
         meta = sim.scene.meta
         diameter = meta.get("diameter") if diameter is None else diameter
-        wall_surface = meta.get("wall_surface", wall_surface)
+        if wall_surface is None:
+            wall_surface = meta.get("wall_surface", 0.0)
+    if wall_surface is None:
+        wall_surface = 0.0
     if positions is None or dx is None or diameter is None:
         raise ValueError("spread_factor needs a simulation, or positions, dx and diameter")
     positions = np.asarray(positions, dtype=float)
+    if positions.ndim != 2 or positions.shape[1] not in (2, 3):
+        raise ValueError(f"positions: must have shape (N, 2) or (N, 3), got {positions.shape}")
     y = positions[:, -1]
     sel = positions[y - wall_surface < band * dx]
     if len(sel) == 0:
         return 0.0
-    # in 3D the lamella radius along x through the centre line is used
-    xs = np.sort(sel[:, 0])
-    i0 = int(np.argmin(np.abs(xs)))
-    lo = hi = i0
-    while lo > 0 and xs[lo] - xs[lo - 1] <= max_gap * dx:
-        lo -= 1
-    while hi < len(xs) - 1 and xs[hi + 1] - xs[hi] <= max_gap * dx:
-        hi += 1
-    return float((xs[hi] - xs[lo] + dx) / diameter)
+    if positions.shape[1] == 2:
+        xs = np.sort(sel[:, 0])
+        i0 = int(np.argmin(np.abs(xs - centre)))
+        gaps = np.diff(xs) > max_gap * dx * (1 + 1e-9)  # gaps[i]: break between xs[i] and xs[i + 1]
+        left_breaks = np.flatnonzero(gaps[:i0])
+        lo = int(left_breaks[-1]) + 1 if len(left_breaks) else 0
+        right_breaks = np.flatnonzero(gaps[i0:])
+        hi = i0 + int(right_breaks[0]) if len(right_breaks) else len(xs) - 1
+        return float((xs[hi] - xs[lo] + dx) / diameter)
+    r = np.sort(np.linalg.norm(sel[:, :2] - centre, axis=1))
+    breaks = np.flatnonzero(np.diff(r) > max_gap * dx * (1 + 1e-9))
+    hi = int(breaks[0]) if len(breaks) else len(r) - 1
+    return float((2 * r[hi] + dx) / diameter)
+
+
+#: t* window of the Rioboo comparison (PHYSICS.md 10.4 acceptance).
+RIOBOO_WINDOW = (0.05, 0.3)
 
 
 def rioboo(t_star: np.ndarray) -> np.ndarray:
     """Rioboo et al. 2002 kinematic spreading law D* = 2.8 t*^0.5."""
     return 2.8 * np.sqrt(np.asarray(t_star, dtype=float))
+
+
+def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
+                     window: Sequence[float] = RIOBOO_WINDOW) -> Dict[str, float]:
+    """Relative deviation D*/(2.8 sqrt(t*)) - 1 over ``window`` of t*
+    (PHYSICS.md 10.4 acceptance: |.| <= 15% on [0.05, 0.3]).
+
+    Returns ``max_abs``, ``mean`` (signed), ``rms`` and the number of
+    samples ``n``; NaNs when no sample lies in the window."""
+    t = np.asarray(t_star, dtype=float)
+    d = np.asarray(d_star, dtype=float)
+    sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12) & np.isfinite(d) & (t > 0)
+    if not np.any(sel):
+        return dict(max_abs=math.nan, mean=math.nan, rms=math.nan, n=0)
+    rel = d[sel] / rioboo(t[sel]) - 1.0
+    return dict(max_abs=float(np.max(np.abs(rel))), mean=float(np.mean(rel)),
+                rms=float(np.sqrt(np.mean(rel**2))), n=int(sel.sum()))
+
+
+def weber_numbers(we: float, oh: float = 0.001808) -> Dict[str, float]:
+    """Re = sqrt(We)/Oh for the paper's water drop (Oh = 0.001808, PHYSICS.md 10.1)."""
+    return dict(we=float(we), re=math.sqrt(we) / oh)
+
+
+def beta_max_correlations(we: float, re: Optional[float] = None, contact_angle: float = 90.0) -> Dict[str, float]:
+    """3D maximum-spread correlations of PHYSICS.md 10.1, for reference only
+    (the paper's case is 2D planar):
+
+    - Clanet et al. 2004: 0.9 We^(1/4);
+    - Laan et al. 2014: Re^(1/5) P^(1/2) / (1.24 + P^(1/2)), P = We Re^(-2/5);
+    - Pasandideh-Fard et al. 1996: sqrt((We + 12) / (3 (1 - cos theta) + 4 We / sqrt(Re))).
+
+    ``re`` defaults to sqrt(We)/Oh with the paper's Oh = 0.001808.
+    """
+    re = weber_numbers(we)["re"] if re is None else float(re)
+    p = we * re ** (-0.4)
+    th = math.radians(contact_angle)
+    return dict(
+        clanet=0.9 * we**0.25,
+        laan=re**0.2 * math.sqrt(p) / (1.24 + math.sqrt(p)),
+        pasandideh_fard=math.sqrt((we + 12) / (3 * (1 - math.cos(th)) + 4 * we / math.sqrt(re))),
+    )
 
 
 def hydrostatic_error(sim: Any) -> Dict[str, float]:

@@ -43,6 +43,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "integrator": "midpoint",
     "hydrostatic_balance": True,
     "tensile_correction": 0.0,
+    "shifting": 0.0,
 }
 
 _CHOICES = {
@@ -52,7 +53,7 @@ _CHOICES = {
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
-_FLOATS = ("tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
+_FLOATS = ("shifting", "tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
 
 
 class Physics:
@@ -105,6 +106,9 @@ class Physics:
     tensile_correction : float
         Monaghan 2000 artificial-pressure coefficient against clumping at
         negative pressure (0 = off, 0.2 typical).
+    shifting : float
+        Particle-shifting coefficient A (Lind 2012 / Skillen 2013; 0 = off,
+        2 typical): keeps the particle distribution uniform; not in the paper.
     hydrostatic_balance : bool
         Keep the Riemann density diffusion from acting on the hydrostatic
         pressure gradient (well-balanced; default True, only with gravity).

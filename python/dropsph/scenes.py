@@ -217,7 +217,8 @@ def taylor_green(
     k = 2 * math.pi / L
     x, y = pts[:, 0], pts[:, 1]
     vel = np.stack([-U * np.cos(k * x) * np.sin(k * y), U * np.sin(k * x) * np.cos(k * y)], axis=1)
-    p = 0.25 * rho0 * U * U * (np.cos(2 * k * x) + np.cos(2 * k * y))
+    # steady Euler balance of this velocity field: p = -(rho U^2/4)(cos 2kx + cos 2ky)
+    p = -0.25 * rho0 * U * U * (np.cos(2 * k * x) + np.cos(2 * k * y))
     c = phys.sound_speed or 10.0
     B = rho0 * c * c / 7
     rho = rho0 * (1 + p / B) ** (1 / 7)

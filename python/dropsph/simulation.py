@@ -183,6 +183,8 @@ class Simulation:
         a = np.asarray(velocities)
         if a.dtype.kind not in "fiu":
             raise _core.SceneError(f"velocities: must be a real numeric array, got dtype {a.dtype}")
+        if a.shape != (self.n_fluid, self.dim):
+            raise _core.SceneError(f"velocities: must have shape ({self.n_fluid}, {self.dim}), got {a.shape}")
         self._engine.set_velocities(np.ascontiguousarray(a, dtype=np.float64))
 
     # ---------------------------------------------------------- introspection
@@ -267,12 +269,15 @@ class Simulation:
             self._probe_interval = float(interval)
         elif self._probe_interval is None:
             self._probe_interval = 20 * self.dt
+        first = not self._probes
         self._probes[name] = dict(
             point=p, quantity=quantity, particles=particles, min_support=min_support, t=[], v=[]
         )
-        if not self._probes or len(self._probes) == 1:
+        if first:
+            # the first probe starts the shared sampling clock now; later
+            # probes join it, so every probe has the same sample times
             self._next_sample = self.time
-        self._maybe_sample()
+            self._maybe_sample()
 
     def _maybe_sample(self) -> None:
         if self._probe_interval is None:

@@ -85,6 +85,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "integrator",
     "hydrostatic_balance",
     "tensile_correction",
+    "shifting",
 ];
 
 pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
@@ -130,6 +131,9 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     }
     if let Some(v) = get(d, "gradient_correction")? {
         p.gradient_correction = v;
+    }
+    if let Some(v) = get(d, "shifting")? {
+        p.shifting = v;
     }
     if let Some(v) = get(d, "tensile_correction")? {
         p.tensile_correction = v;

@@ -1,0 +1,274 @@
+"""Command line: ``python -m dropsph <command> ...`` (also the ``dropsph`` script).
+
+Commands
+--------
+impact
+    The main job: the paper's drop impact for one or more Weber numbers
+    (PHYSICS.md 10), writing figures, time series and a summary.
+
+Adding a command
+----------------
+Write ``_configure_NAME(parser)`` (adds the arguments) and ``_run_NAME(args)``
+(does the work, returns the exit code), then register both with
+:func:`register` at the bottom of this module (or from another module, as
+long as it is imported before :func:`main` builds the parser)::
+
+    register("bench", "time one step of the dam break", _configure_bench, _run_bench)
+
+:func:`main` builds one argparse sub-parser per registered command and
+dispatches to its run function.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+from dataclasses import dataclass
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+# ------------------------------------------------------------ registry
+
+
+@dataclass
+class Command:
+    name: str
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+COMMANDS: Dict[str, Command] = {}
+
+
+def register(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None],
+             run: Callable[[argparse.Namespace], int]) -> None:
+    """Add a sub-command (see the module docstring)."""
+    COMMANDS[name] = Command(name, help, configure, run)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m dropsph",
+        description="dropsph: Riemann-SPH with IIF surface tension for drop impact on walls.",
+    )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"dropsph {__version__}")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="worker threads of the core (default: RAYON_NUM_THREADS or all cores)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for cmd in COMMANDS.values():
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
+        cmd.configure(p)
+        p.set_defaults(_run=cmd.run)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``) and run the chosen command;
+    returns its exit code."""
+    parser = build_parser()
+    args = parser.parse_args(None if argv is None else list(argv))
+    if getattr(args, "_run", None) is None:
+        parser.print_help()
+        return 2
+    if args.threads is not None:
+        from . import set_num_threads
+
+        set_num_threads(args.threads)
+    return int(args._run(args) or 0)
+
+
+# ------------------------------------------------------------ impact
+
+
+def _configure_impact(p: argparse.ArgumentParser) -> None:
+    from .impact import DEFAULT_RESOLUTION, DEFAULT_WEBER
+
+    p.add_argument("--we", type=float, nargs="+", default=list(DEFAULT_WEBER),
+                   help="Weber numbers (default: the paper's 483 760)")
+    p.add_argument("--resolution", type=int, default=DEFAULT_RESOLUTION,
+                   help=f"particle spacings across the diameter D/dx (default {DEFAULT_RESOLUTION}; "
+                        "PHYSICS.md recommends 80 for converged results)")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (planar, the paper) or 3")
+    p.add_argument("--t-end", type=float, default=5.0, dest="t_end",
+                   help="end of each run in t* = (t - t_imp) U / D (default 5)")
+    p.add_argument("--out", default=os.path.join("out", "impact"), help="output folder (default out/impact)")
+    p.add_argument("--probe-dt", type=float, default=1e-6, dest="probe_dt",
+                   help="pressure-monitor sampling interval in s (default 1e-6)")
+    p.add_argument("--sample-dt", type=float, default=0.01, dest="sample_dt",
+                   help="spread-factor sampling interval in t* (default 0.01)")
+    p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE", dest="overrides",
+                   help="override a physics option or drop_impact parameter, e.g. --set tensile_correction=0.2 "
+                        "--set kernel=wendland (repeatable)")
+    p.add_argument("--paper", action="store_true",
+                   help="paper-faithful solver: full acoustic Riemann solver (no limiter), Monaghan alpha 0.02")
+    p.add_argument("--no-progress", action="store_true", dest="no_progress", help="no progress bar")
+
+
+def _run_impact(args: argparse.Namespace) -> int:
+    from .impact import run_impact
+
+    physics = None
+    if args.paper:
+        from . import scenes
+
+        physics = scenes.drop_impact(dim=args.dim, resolution=8, relax=False).physics.replace(
+            riemann_limiter=False, artificial_viscosity=0.02)
+    overrides = parse_overrides(args.overrides)
+    results = []
+    failures: Dict[str, str] = {}
+    for we in args.we:
+        try:
+            r = run_impact(we, dim=args.dim, resolution=args.resolution, t_end_star=args.t_end,
+                           progress=not args.no_progress, physics=physics, sample_dt_star=args.sample_dt,
+                           probe_dt=args.probe_dt, on_error="stop", **overrides)
+        except (RuntimeError, ValueError) as exc:  # a bad scene, or a failure before any step
+            print(f"We {we:g}: FAILED: {type(exc).__name__}: {exc}", file=sys.stderr)
+            failures[f"{we:g}"] = f"{type(exc).__name__}: {exc}"
+            continue
+        if r.error is not None:  # stopped by a stability guard: outputs up to there
+            print(f"We {we:g}: STOPPED: {r.error}", file=sys.stderr)
+            failures[f"{we:g}"] = r.error
+        results.append(r)
+    if results:
+        paths = write_outputs(results, args.out, failures=failures)
+        print(summary_table(results))
+        print("wrote " + ", ".join(os.path.join(args.out, os.path.basename(x)) for x in paths))
+    return 1 if failures else 0
+
+
+def parse_overrides(items: Sequence[str]) -> Dict[str, Any]:
+    """``["a=1", "b=true", "c=wendland", "g=0,0"]`` -> ``{"a": 1.0, "b": True, "c": "wendland", "g": (0.0, 0.0)}``."""
+    out: Dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--set: expected OPTION=VALUE, got {item!r}")
+        low = text.strip().lower()
+        value: Any
+        if low in ("true", "false"):
+            value = low == "true"
+        elif low in ("none", "null"):
+            value = None
+        else:
+            try:
+                parts = [float(v) for v in text.split(",")]
+                value = tuple(parts) if "," in text else parts[0]
+                if "," not in text and value == int(value) and key in ("shepard_every", "resolution"):
+                    value = int(value)
+            except ValueError:
+                value = text
+        out[key.strip()] = value
+    return out
+
+
+register("impact", "drop impact on a wall (the paper's case): figures, time series, summary",
+         _configure_impact, _run_impact)
+
+
+# ------------------------------------------------------------ outputs
+
+CSV_COLUMNS = ("we", "t_s", "t_ms", "t_star", "p1_pa", "p2_pa", "p3_pa", "p1L_pa",
+               "p1_minus_pref_pa", "p2_minus_pref_pa", "p3_minus_pref_pa", "p1L_minus_pref_pa", "spread_factor")
+
+
+def _finite(x: Any) -> Any:
+    """JSON-safe: NaN and inf become None, numpy scalars Python numbers."""
+    if isinstance(x, dict):
+        return {str(k): _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if hasattr(x, "item") and not isinstance(x, (str, bytes)):
+        try:
+            x = x.item()
+        except (ValueError, AttributeError):
+            pass
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def write_csv(results: Sequence[Any], path: str) -> None:
+    """Time series of every run (one row per monitor sample, about every
+    ``probe_dt``): pressures P1, P2, P3, P1L in Pa, with and without p_ref,
+    and the spread factor at the same instant. Empty cells are NaN
+    (no fluid support at the monitor)."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CSV_COLUMNS)
+        for r in results:
+            t = r.probe_time
+            tms = r.t_ms
+            tst = r.probe_t_star
+            P = r.pressures
+            for i in range(len(t)):
+                row: List[Any] = [f"{r.we:g}", f"{t[i]:.9e}", f"{tms[i]:.6f}", f"{tst[i]:.6f}"]
+                vals = [P[k][i] for k in ("p1", "p2", "p3", "p1L")]
+                row += ["" if not math.isfinite(v) else f"{v:.6g}" for v in vals]
+                row += ["" if not math.isfinite(v) else f"{v - r.p_ref:.6g}" for v in vals]
+                row.append(f"{r.probe_spread[i]:.6g}")
+                w.writerow(row)
+
+
+def write_json(results: Sequence[Any], path: str, failures: Optional[Dict[str, str]] = None) -> Dict[str, Any]:
+    from . import __version__
+
+    doc = dict(
+        dropsph_version=__version__,
+        description="Drop impact on a wall (PHYSICS.md 10); pressures in Pa, times in ms from contact, "
+                    "beta_max = max D*; beta_max_3d_correlations are 3D laws for reference only",
+        cases={f"{r.we:g}": r.summary() for r in results},
+        failures=failures or {},
+    )
+    doc = _finite(doc)
+    with open(path, "w") as f:
+        json.dump(doc, f, indent=2)
+    return doc
+
+
+def write_outputs(results: Sequence[Any], out: str, failures: Optional[Dict[str, str]] = None) -> List[str]:
+    """Write the main job's files into ``out``; returns their paths."""
+    from . import plotting
+
+    os.makedirs(out, exist_ok=True)
+    paths = [os.path.join(out, n) for n in ("spread_factor.png", "pressure_probes.png", "snapshots.png",
+                                             "results.csv", "results.json")]
+    plotting.plot_spread_factor(results, paths[0])
+    plotting.plot_pressure_probes(results, paths[1])
+    plotting.plot_snapshots(results, paths[2])
+    write_csv(results, paths[3])
+    write_json(results, paths[4], failures)
+    return paths
+
+
+def summary_table(results: Sequence[Any]) -> str:
+    """A short plain-text table of the runs."""
+    head = ("We", "dim", "D/dx", "particles", "t* reached", "steps", "wall s", "beta_max", "Rioboo dev",
+            "P1 kPa", "P2 kPa", "P3 kPa", "rho c0 U kPa")
+    rows = [head]
+    for r in results:
+        s = r.summary()
+        dev = s["rioboo_deviation"]["max_abs"]
+        pk = s["peak_pressure_pa"]
+
+        def kpa(v: Optional[float]) -> str:
+            return "nan" if v is None or not math.isfinite(v) else f"{v / 1e3:.1f}"
+
+        reached = f"{s['t_star_reached']:.2f}" + ("" if r.error is None else " (stopped)")
+        rows.append((f"{r.we:g}", str(r.dim), str(r.resolution), str(r.n_particles), reached, str(r.steps),
+                     f"{r.run_time:.1f}", f"{s['beta_max']:.2f}",
+                     "nan" if not math.isfinite(dev) else f"{100 * dev:.1f}%",
+                     kpa(pk["p1"]), kpa(pk["p2"]), kpa(pk["p3"]), kpa(s["acoustic_pressure_rho_c0_u_pa"])))
+    widths = [max(len(row[i]) for row in rows) for i in range(len(head))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

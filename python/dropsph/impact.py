@@ -1,0 +1,477 @@
+"""The paper's drop-impact study (PHYSICS.md section 10): one run per Weber
+number, with the three pressure monitors, the spread factor and snapshots.
+
+:func:`run_impact` builds :func:`dropsph.scenes.drop_impact`, adds the
+monitor probes P1-P3 of PHYSICS.md 10.3 through :meth:`Simulation.add_probe`,
+steps to ``t_end_star`` and returns an :class:`ImpactResult` with the time
+series and a JSON-ready :meth:`ImpactResult.summary`. The command line
+(``python -m dropsph impact``) and the notebook are built on it.
+
+Times: ``t`` is simulation time in s (0 at the start of the impact run),
+``t_imp`` the moment the falling drop touches the wall, and
+t* = (t - t_imp) U / D.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from . import analysis, scenes
+from .scene import Physics
+from ._core import DivergenceError, StabilityError
+from .simulation import Simulation, StabilityWarning
+
+#: Default particle spacings across the diameter of the main job: the two
+#: default cases (We 483 and 760, 2D, to t* = 5) take about 1.5 min on 2
+#: cores. PHYSICS.md 10.2 recommends 80 for converged results (about 10 min
+#: per case); at 40 the current core stops at t* ~ 4.8 on a wall-penetration
+#: guard (see the README).
+DEFAULT_RESOLUTION = 30
+
+#: Default Weber numbers of the main job (the paper's two cases).
+DEFAULT_WEBER = (483.0, 760.0)
+
+#: t* of the default snapshots (those <= t_end_star are taken).
+DEFAULT_SNAPSHOTS = (0.02, 0.1, 0.3, 1.0, 2.5, 5.0)
+
+#: Spread-factor contact bands in dx: the definition (1.5) and the
+#: sensitivity pair of PHYSICS.md 10.3.
+BANDS = (1.0, 1.5, 2.0)
+
+#: The window of t* on which D* is compared with Rioboo's law.
+RIOBOO_WINDOW = analysis.RIOBOO_WINDOW
+
+PROBES = ("p1", "p2", "p3")
+
+#: Physics options the main job sets on top of the scene builder's defaults
+#: while the builder leaves them off: Monaghan's tensile correction
+#: (artificial pressure), without which the lamella tip clumps at t* ~ 0.14
+#: (pair distance < 0.1 dx at negative pressure, PHYSICS.md 12). Applied only
+#: when ``physics`` is not given, the keyword is not given, and the builder's
+#: own default is off; the applied set is recorded in the summary.
+IMPACT_OVERRIDES: Dict[str, Any] = dict(tensile_correction=0.2)
+
+
+@dataclass
+class ImpactResult:
+    """Everything one impact run produced (SI units unless the name says
+    otherwise). Arrays are numpy; :meth:`summary` is JSON-ready."""
+
+    we: float
+    dim: int
+    resolution: int
+    dx: float
+    diameter: float
+    speed: float
+    time_scale: float
+    impact_time: float
+    sound_speed: float
+    density: float
+    p_ref: float
+    n_fluid: int
+    n_wall: int
+    t_end_star: float
+    reynolds: float
+    #: spread factor series, sampled every ``sample_dt_star`` from contact
+    t_star: np.ndarray = field(repr=False)
+    spread: Dict[float, np.ndarray] = field(repr=False)
+    #: probe series: absolute time (s), and p1, p2, p3, p1L in Pa
+    probe_time: np.ndarray = field(repr=False)
+    pressures: Dict[str, np.ndarray] = field(repr=False)
+    #: D* (band 1.5 dx) at each probe sample
+    probe_spread: np.ndarray = field(repr=False)
+    snapshots: List[Dict[str, Any]] = field(repr=False)
+    wall_positions: np.ndarray = field(repr=False)
+    steps: int = 0
+    run_time: float = 0.0
+    setup_time: float = 0.0
+    min_height_dx: float = math.inf
+    penetration_samples: int = 0
+    nonfinite_samples: int = 0
+    diagnostics: Dict[str, Any] = field(default_factory=dict, repr=False)
+    #: the scene's physics options, and those run_impact set (IMPACT_OVERRIDES)
+    physics: Dict[str, Any] = field(default_factory=dict, repr=False)
+    physics_overrides: Dict[str, Any] = field(default_factory=dict, repr=False)
+    #: stability warnings of the run: {kind: {"count": n, "first": message}}
+    warnings: Dict[str, Dict[str, Any]] = field(default_factory=dict, repr=False)
+    timings: Dict[str, Any] = field(default_factory=dict, repr=False)
+    #: None if the run reached t_end_star, else the error that stopped it
+    error: Optional[str] = None
+
+    # ---------------------------------------------------------------- derived
+    @property
+    def n_particles(self) -> int:
+        return self.n_fluid + self.n_wall
+
+    @property
+    def d_star(self) -> np.ndarray:
+        """D*(t*) with the defining contact band 1.5 dx."""
+        return self.spread[1.5]
+
+    @property
+    def t_ms(self) -> np.ndarray:
+        """Probe times in ms from the moment of contact."""
+        return (self.probe_time - self.impact_time) * 1e3
+
+    @property
+    def probe_t_star(self) -> np.ndarray:
+        return (self.probe_time - self.impact_time) / self.time_scale
+
+    def spread_at(self, t_star: float) -> float:
+        """D* (band 1.5 dx) linearly interpolated at ``t_star``; NaN outside the run."""
+        t, d = self.t_star, self.d_star
+        if len(t) == 0 or t_star < t[0] - 1e-12 or t_star > t[-1] + 1e-12:
+            return math.nan
+        return float(np.interp(t_star, t, d))
+
+    def beta_max(self) -> float:
+        d = self.d_star
+        return float(np.max(d)) if len(d) else math.nan
+
+    def peak(self, name: str) -> Dict[str, float]:
+        """Largest value of probe ``name`` (Pa) and its time in ms from contact."""
+        v = self.pressures[name]
+        ok = np.isfinite(v)
+        if not np.any(ok):
+            return dict(value=math.nan, t_ms=math.nan)
+        i = int(np.flatnonzero(ok)[np.argmax(v[ok])])
+        return dict(value=float(v[i]), t_ms=float(self.t_ms[i]))
+
+    def summary(self) -> Dict[str, Any]:
+        """The numbers of ``results.json``: run size and cost, spread factor
+        against Rioboo, peak pressures, and reference values."""
+        U, rho = self.speed, self.density
+        bmax = self.beta_max()
+        i_max = int(np.argmax(self.d_star)) if len(self.d_star) else 0
+        peaks = {k: self.peak(k) for k in self.pressures}
+        rioboo = {f"band_{b:g}dx": analysis.rioboo_deviation(self.t_star, self.spread[b], RIOBOO_WINDOW)
+                  for b in self.spread}
+        spread_samples = {f"{t:g}": self.spread_at(t) for t in (0.05, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 5.0)
+                          if t <= self.t_end_star + 1e-9}
+        re = self.reynolds if math.isfinite(self.reynolds) and self.reynolds > 0 else None
+        return dict(
+            we=self.we,
+            dim=self.dim,
+            resolution=self.resolution,
+            dx_m=self.dx,
+            n_fluid=self.n_fluid,
+            n_wall=self.n_wall,
+            n_particles=self.n_particles,
+            steps=self.steps,
+            run_time_s=self.run_time,
+            setup_time_s=self.setup_time,
+            steps_per_s=self.steps / self.run_time if self.run_time > 0 else math.nan,
+            particle_steps_per_s=self.steps * self.n_particles / self.run_time if self.run_time > 0 else math.nan,
+            speed_m_s=U,
+            reynolds=self.reynolds,
+            time_scale_ms=self.time_scale * 1e3,
+            impact_time_ms=self.impact_time * 1e3,
+            sound_speed_m_s=self.sound_speed,
+            t_end_star=self.t_end_star,
+            beta_max=bmax,
+            t_star_at_beta_max=float(self.t_star[i_max]) if len(self.t_star) else math.nan,
+            spread_factor_at=spread_samples,
+            rioboo_window=list(RIOBOO_WINDOW),
+            rioboo_deviation=rioboo["band_1.5dx"],
+            rioboo_deviation_band_sensitivity=rioboo,
+            p_ref_pa=self.p_ref,
+            peak_pressure_pa={k: v["value"] for k, v in peaks.items()},
+            peak_pressure_time_ms={k: v["t_ms"] for k, v in peaks.items()},
+            peak_pressure_minus_p_ref_pa={k: v["value"] - self.p_ref for k, v in peaks.items()},
+            acoustic_pressure_rho_c0_u_pa=rho * self.sound_speed * U,
+            dynamic_pressure_rho_u2_pa=rho * U * U,
+            min_fluid_height_dx=self.min_height_dx,
+            wall_penetration=bool(self.penetration_samples > 0),
+            nonfinite=bool(self.nonfinite_samples > 0),
+            beta_max_3d_correlations=analysis.beta_max_correlations(self.we, re=re),
+            diagnostics={k: v for k, v in self.diagnostics.items() if isinstance(v, (int, float, str, bool))},
+            stability_warnings=self.warnings,
+            physics=self.physics,
+            physics_overrides=self.physics_overrides,
+            completed=self.error is None,
+            t_star_reached=float(self.t_star[-1]) if len(self.t_star) else math.nan,
+            error=self.error,
+        )
+
+
+def _point(dim: int, height: float) -> np.ndarray:
+    p = np.zeros(dim)
+    p[-1] = height
+    return p
+
+
+class _Recorder:
+    """Samples one running impact: the Lagrangian monitor P1L, the spread
+    factor, the lowest fluid height and snapshots, on the clocks of
+    :func:`run_impact`; and folds the core's per-step stability warnings
+    into one count per kind."""
+
+    def __init__(self, sim: Simulation, probe_dt: float, sample_dt_star: float, t_end_star: float,
+                 snapshots: Sequence[float]) -> None:
+        self.sim = sim
+        meta = sim.scene.meta
+        self.dx = sim.scene.dx
+        self.ys = meta.get("wall_surface", 0.0)
+        self.t_imp = meta["impact_time"]
+        self.T = meta["time_scale"]
+        self.t_end_star = t_end_star
+        self.sample_dt_star = sample_dt_star
+        self.probe_dt = probe_dt
+        self.snap_wanted = list(snapshots)
+        fluid = sim.fluid()
+        x0 = np.asarray(sim.positions)[fluid]
+        centre = np.asarray(meta.get("centre", x0.mean(axis=0)), dtype=float)
+        self.lagrangian_id = int(np.asarray(sim.ids)[fluid][np.argmin(np.linalg.norm(x0 - centre, axis=1))])
+        self.wall_positions = np.array(np.asarray(sim.positions)[~fluid])
+        # the probe clock mirrors Simulation.add_probe's: the first step on
+        # or after each multiple of probe_dt from the time it was added
+        self.next_probe = sim.time
+        self.p1l: List[float] = []
+        self.probe_spread: List[float] = []
+        self.t_star: List[float] = []
+        self.spread: Dict[float, List[float]] = {b: [] for b in BANDS}
+        self.snapshots: List[Dict[str, Any]] = []
+        self.k_spread = 0
+        self.min_h = math.inf
+        self.penetration = 0
+        self.nonfinite = 0
+        self.stability: Dict[str, Dict[str, Any]] = {}
+        self.other_warnings: List[warnings.WarningMessage] = []
+
+    def t_star_now(self) -> float:
+        return (self.sim.time - self.t_imp) / self.T
+
+    def _fluid(self) -> Any:
+        fl = self.sim.fluid()
+        return np.asarray(self.sim.positions)[fl], fl
+
+    def after_step(self) -> None:
+        """Call at the start and after every step."""
+        sim = self.sim
+        if sim.time + 1e-15 >= self.next_probe:
+            self._sample_probe()
+            while self.next_probe <= sim.time + 1e-15:
+                self.next_probe += self.probe_dt
+        ts = self.t_star_now()
+        while (ts >= self.k_spread * self.sample_dt_star - 1e-12
+               and self.k_spread * self.sample_dt_star <= self.t_end_star + 1e-9):
+            x, _ = self._fluid()
+            self.t_star.append(ts)
+            for b in BANDS:
+                self.spread[b].append(analysis.spread_factor(sim, positions=x, band=b))
+            self.k_spread += 1
+        while self.snap_wanted and ts >= self.snap_wanted[0] - 1e-12:
+            self.snap_wanted.pop(0)
+            x, fl = self._fluid()
+            self.snapshots.append(dict(t_star=ts, positions=np.array(x),
+                                       pressures=np.array(np.asarray(sim.pressures)[fl])))
+
+    def _sample_probe(self) -> None:
+        sim = self.sim
+        x, _ = self._fluid()
+        idx = np.flatnonzero(np.asarray(sim.ids) == self.lagrangian_id)
+        self.p1l.append(float(np.asarray(sim.pressures)[idx[0]]) if len(idx) else math.nan)
+        self.probe_spread.append(analysis.spread_factor(sim, positions=x))
+        h_min = float((x[:, -1].min() - self.ys) / self.dx)
+        self.min_h = min(self.min_h, h_min)
+        if h_min < -0.5:  # PHYSICS.md 12: fluid below y_s - 0.5 dx
+            self.penetration += 1
+        if not np.all(np.isfinite(x)):
+            self.nonfinite += 1
+
+    def take_warnings(self, caught: List[warnings.WarningMessage]) -> None:
+        for w in caught:
+            if issubclass(w.category, StabilityWarning):
+                msg = str(w.message)
+                kind = re.sub(r"\d+(\.\d+)?", "#", msg.split(": ", 1)[-1])
+                entry = self.stability.setdefault(kind, dict(count=0, first=msg))
+                entry["count"] += 1
+            else:
+                self.other_warnings.append(w)
+        caught.clear()
+
+    def emit_warnings(self, we: float) -> None:
+        for w in self.other_warnings:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        for entry in self.stability.values():
+            warnings.warn(f"We {we:g}: {entry['count']} step(s) with: {entry['first']}", StabilityWarning,
+                          stacklevel=3)
+
+    def probe_series(self) -> Any:
+        """(times, {p1, p2, p3, p1L}, D*) on the common monitor clock."""
+        probes = self.sim.probes()
+        pt = np.asarray(probes["p1"][0], dtype=float)
+        n = min(len(pt), len(self.p1l))
+        pt = pt[:n]
+        out = {}
+        for k in PROBES:
+            # aligned by time: Simulation.add_probe gives only the first
+            # probe a sample at the moment it was added
+            tk, vk = (np.asarray(a, dtype=float) for a in probes[k])
+            col = np.full(n, math.nan)
+            idx = np.searchsorted(pt, tk)
+            ok = (idx < n) & (np.abs(pt[np.minimum(idx, n - 1)] - tk) <= 1e-15 + 1e-12 * np.abs(tk))
+            col[idx[ok]] = vk[ok]
+            out[k] = col
+        out["p1L"] = np.asarray(self.p1l[:n], dtype=float)
+        return pt, out, np.asarray(self.probe_spread[:n], dtype=float)
+
+
+def run_impact(
+    we: float,
+    dim: int = 2,
+    resolution: int = DEFAULT_RESOLUTION,
+    t_end_star: float = 5.0,
+    out: Optional[str] = None,
+    progress: bool = True,
+    physics: Optional[Physics] = None,
+    sample_dt_star: float = 0.01,
+    probe_dt: float = 1e-6,
+    snapshot_t_star: Optional[Sequence[float]] = None,
+    on_error: str = "raise",
+    **scene_kwargs: Any,
+) -> ImpactResult:
+    """Run one drop impact (PHYSICS.md 10) and record its outputs.
+
+    Parameters
+    ----------
+    we : float
+        Weber number rho U^2 D / sigma.
+    dim : int
+        2 (the paper's planar drop) or 3.
+    resolution : int
+        Particle spacings across the diameter, D/dx.
+    t_end_star : float
+        End of the run in t* = (t - t_imp) U / D.
+    out : str, optional
+        If given, a folder: the run's ``results.csv``, ``results.json`` and
+        figures are written there (as for one case of the main job).
+    progress : bool
+        Show a tqdm progress bar over t*.
+    physics : Physics, optional
+        Replaces the scene's default physics (PHYSICS.md 10.2). Without it,
+        the scene's defaults plus :data:`IMPACT_OVERRIDES` are used.
+    sample_dt_star : float
+        Sampling interval of the spread factor, in t*.
+    probe_dt : float
+        Sampling interval of the pressure monitors, in s (default 1 us).
+        Samples are taken at the first step on or after each multiple.
+    snapshot_t_star : sequence of float, optional
+        t* of the particle snapshots (default :data:`DEFAULT_SNAPSHOTS`
+        that fall within the run).
+    on_error : {"raise", "stop"}
+        What a stability guard or divergence error during the run does:
+        propagate, or stop the run there and return the result so far with
+        :attr:`ImpactResult.error` set (the main job's choice).
+    **scene_kwargs
+        Passed to :func:`dropsph.scenes.drop_impact` (diameter,
+        surface_tension, contact_angle, relax, sound_speed, ...).
+
+    Returns
+    -------
+    ImpactResult
+    """
+    if not (t_end_star > 0 and math.isfinite(t_end_star)):
+        raise ValueError(f"t_end_star: must be a positive number, got {t_end_star}")
+    if not (sample_dt_star > 0):
+        raise ValueError(f"sample_dt_star: must be positive, got {sample_dt_star}")
+    if not (probe_dt > 0):
+        raise ValueError(f"probe_dt: must be positive, got {probe_dt}")
+    if on_error not in ("raise", "stop"):
+        raise ValueError(f"on_error: must be 'raise' or 'stop', got {on_error!r}")
+    applied: Dict[str, Any] = {}
+    if physics is None:
+        base = scenes.drop_impact(dim=dim, resolution=8, relax=False).physics
+        for k, v in IMPACT_OVERRIDES.items():
+            if k not in scene_kwargs and not getattr(base, k):
+                applied[k] = v
+    scene_kwargs = {**scene_kwargs, **applied}
+    t_setup = time.perf_counter()
+    scene = scenes.drop_impact(dim=dim, we=float(we), resolution=int(resolution), physics=physics, **scene_kwargs)
+    sim = Simulation(scene)
+    setup_time = time.perf_counter() - t_setup
+    meta = scene.meta
+    dx = scene.dx
+    ys = meta.get("wall_surface", 0.0)
+    t_end = meta["impact_time"] + t_end_star * meta["time_scale"]
+
+    # the monitors of PHYSICS.md 10.3
+    sim.add_probe("p1", _point(dim, ys + meta["radius"]), particles="fluid", interval=probe_dt)
+    sim.add_probe("p2", _point(dim, ys + 0.5 * dx), particles="all", interval=probe_dt)
+    sim.add_probe("p3", _point(dim, ys - 0.5 * dx), particles="wall", interval=probe_dt)
+
+    snaps = sorted(t for t in (DEFAULT_SNAPSHOTS if snapshot_t_star is None else snapshot_t_star)
+                   if 0 <= t <= t_end_star + 1e-9)
+    if snapshot_t_star is None and len(snaps) < 3:
+        snaps = list(np.linspace(0.0, t_end_star, 4))
+    rec = _Recorder(sim, probe_dt, sample_dt_star, t_end_star, snaps)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=round(t_end_star, 6), unit="t*", desc=f"We {we:g} ({dim}D, D/dx={resolution})",
+                   bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} t* [{elapsed}<{remaining}]")
+    shown = 0.0
+    error: Optional[str] = None
+    steps0 = sim.steps
+    t_run = time.perf_counter()
+    try:
+        # stepping one step at a time, the core's warnings would repeat every
+        # step: the recorder counts them and they are emitted once per kind
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", StabilityWarning)
+            try:
+                rec.after_step()
+                while sim.time < t_end:
+                    try:
+                        sim.step(1)
+                    except (StabilityError, DivergenceError) as exc:
+                        if on_error == "raise":
+                            raise
+                        error = f"{type(exc).__name__} at t* = {rec.t_star_now():.3f}: {exc}"
+                        break
+                    rec.after_step()
+                    if len(caught) > 100:
+                        rec.take_warnings(caught)
+                    if bar is not None:
+                        ts = min(max(rec.t_star_now(), 0.0), t_end_star)
+                        if ts - shown >= 0.01:
+                            bar.update(ts - shown)
+                            shown = ts
+            finally:
+                rec.take_warnings(caught)
+    finally:
+        if bar is not None:
+            bar.update(max(0.0, t_end_star - shown))
+            bar.close()
+        rec.emit_warnings(we)
+    run_time = time.perf_counter() - t_run
+
+    pt, pressures, probe_spread = rec.probe_series()
+    result = ImpactResult(
+        we=float(we), dim=dim, resolution=int(resolution), dx=dx, diameter=meta["diameter"], speed=meta["speed"],
+        time_scale=meta["time_scale"], impact_time=meta["impact_time"], sound_speed=sim.sound_speed,
+        density=scene.rest_density, p_ref=float(meta.get("p_ref", 0.0)), n_fluid=sim.n_fluid,
+        n_wall=sim.n_particles - sim.n_fluid, t_end_star=float(t_end_star),
+        reynolds=float(meta.get("reynolds", math.nan)),
+        t_star=np.asarray(rec.t_star), spread={b: np.asarray(v) for b, v in rec.spread.items()},
+        probe_time=pt, pressures=pressures, probe_spread=probe_spread,
+        snapshots=rec.snapshots, wall_positions=rec.wall_positions,
+        steps=sim.steps - steps0, run_time=run_time, setup_time=setup_time,
+        min_height_dx=rec.min_h, penetration_samples=rec.penetration, nonfinite_samples=rec.nonfinite,
+        diagnostics=sim.diagnostics(), warnings=rec.stability, timings=sim.timings(),
+        physics=scene.physics.to_dict(), physics_overrides=applied, error=error,
+    )
+    if out is not None:
+        from .cli import write_outputs
+
+        write_outputs([result], out)
+    return result

@@ -1,0 +1,98 @@
+"""Hydrostatic tank (PHYSICS.md 11.1): EOS, Adami wall pressure and gravity.
+
+Still water of depth H in an open tank must settle to p = rho0 g (H - y):
+L2 pressure error <= 2 % for particles deeper than 2h and more than 2h above
+the wall, pressure noise <= 2 % of rho0 g H, peak speed <= 0.01 sqrt(g H),
+free surface drift < dx/2 and no fluid particle below the wall surface.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dropsph
+from dropsph import analysis, scenes
+
+G = 9.81
+
+
+def _by_id(sim, values):
+    """Values of the fluid particles, ordered by their stable ids."""
+    fl = np.asarray(sim.kinds) == 0
+    order = np.argsort(np.asarray(sim.ids)[fl], kind="stable")
+    return np.asarray(values)[fl][order]
+
+
+def _settle(dim, width, depth, dx, periods):
+    """Run the builder's tank for ``periods`` times sqrt(H/g); returns the
+    simulation, the error metrics and the surface drift in units of dx."""
+    sim = dropsph.Simulation(scenes.hydrostatic_tank(dim=dim, width=width, depth=depth, dx=dx))
+    y0 = _by_id(sim, sim.positions)[:, -1].copy()
+    top = y0 > y0.max() - 0.5 * dx  # the initial free-surface layer
+    sim.run(periods * math.sqrt(depth / G))
+    y1 = _by_id(sim, sim.positions)[:, -1]
+    drift = float(abs(np.mean(y1[top]) - np.mean(y0[top])) / dx)
+    return sim, analysis.hydrostatic_error(sim), drift
+
+
+def _check_2d(err, drift, depth):
+    v_limit = 0.01 * math.sqrt(G * depth)
+    report = f"metrics {err}, surface drift {drift:.3f} dx, speed limit {v_limit:.4g} m/s"
+    # 2 % L2 and 2 % noise are the PHYSICS.md 11.1 acceptance values.
+    assert err["l2"] <= 0.02, report
+    assert err["noise"] <= 0.02, report
+    # 1 % of the free-fall speed sqrt(gH): spurious currents must stay small
+    # against the only velocity scale of the problem (11.1).
+    assert err["max_speed"] <= v_limit, report
+    # Half a spacing (11.1): the surface may compress by rho0 g H / B, not creep.
+    assert drift < 0.5, report
+    # No fluid below the wall surface y_s = 0 at all (11.1, section 12).
+    assert err["below_wall"] == 0, report
+
+
+def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure():
+    """2D tank 2H x H at coarse dx = H/20 (800 fluid particles), run for the
+    full t = 20 sqrt(H/g) of PHYSICS.md 11.1 (about 17 700 steps, some 15-30 s
+    on one core): the start-up acoustic transient (period 4H/c0 = 0.03
+    sqrt(H/g)) is damped by the builder's Morris viscosity (Re_gH = 100)
+    long before, and any slow drift of the well-balanced scheme has time to
+    show. The spec's dx = H/40 is the slow test below."""
+    depth = 0.1
+    sim, err, drift = _settle(2, 2 * depth, depth, depth / 20, 20)
+    _check_2d(err, drift, depth)
+
+
+@pytest.mark.slow
+def test_hydrostatic_tank_2d_spec_resolution():
+    """PHYSICS.md 11.1 in full: dx = H/40 (3200 fluid particles), t = 20 sqrt(H/g)."""
+    depth = 0.1
+    sim, err, drift = _settle(2, 2 * depth, depth, depth / 40, 20)
+    _check_2d(err, drift, depth)
+
+
+def test_hydrostatic_tank_3d_coarse_holds_pressure_within_5_percent():
+    """3D tank 0.1 x 0.1 x 0.1 m at dx = H/10 (1000 fluid particles), run to
+    t = 3 sqrt(H/g). At ten particles over the depth only the band more than
+    2h = 2.6 dx from the wall and the surface is measured, and the kernel's
+    boundary truncation is a larger share of it than in 2D at H/20, so the
+    issue's tolerance for the 3D case is 5 % instead of 2 %."""
+    depth = 0.1
+    sim, err, drift = _settle(3, depth, depth, depth / 10, 3)
+    report = f"metrics {err}, surface drift {drift:.3f} dx"
+    assert err["l2"] <= 0.05, report
+    assert err["below_wall"] == 0, report
+    assert np.all(np.isfinite(sim.pressures)), report
+
+
+@pytest.mark.slow
+def test_hydrostatic_tank_3d_coarse_full_length():
+    """The 3D coarse tank over the full 20 sqrt(H/g) of PHYSICS.md 11.1."""
+    depth = 0.1
+    sim, err, drift = _settle(3, depth, depth, depth / 10, 20)
+    report = f"metrics {err}, surface drift {drift:.3f} dx"
+    assert err["l2"] <= 0.05, report
+    assert err["max_speed"] <= 0.01 * math.sqrt(G * depth), report
+    assert err["below_wall"] == 0, report
