@@ -211,3 +211,24 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
         }
     });
 }
+
+/// Velocity damping v <- (1 - d) v after every step: relaxes a scene to
+/// rest before the run proper (PHYSICS.md 10.2 uses d = 0.02).
+pub struct DampingPass {
+    pub fraction: f64,
+}
+
+impl<const D: usize> crate::pipeline::Pass<D> for DampingPass {
+    fn name(&self) -> &'static str {
+        "damping"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["damping"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        let keep = 1.0 - self.fraction;
+        ctx.particles.velocities[..nf].par_iter_mut().for_each(|v| *v *= keep);
+        Ok(())
+    }
+}

@@ -63,6 +63,8 @@ pub struct PhysicsConfig {
     pub tensile_correction: f64,
     /// Particle-shifting coefficient A (0 = off, 2 typical).
     pub shifting: f64,
+    /// Fraction of the velocity removed after each step (0 = off).
+    pub damping: f64,
 }
 
 impl Default for PhysicsConfig {
@@ -90,6 +92,7 @@ impl Default for PhysicsConfig {
             hydrostatic_balance: true,
             tensile_correction: 0.0,
             shifting: 0.0,
+            damping: 0.0,
         }
     }
 }
@@ -285,6 +288,9 @@ impl<const D: usize> SceneConfig<D> {
         }
         if !(ph.contact_angle.is_finite() && ph.contact_angle > 0.0 && ph.contact_angle < 180.0) {
             return Err(e("contact_angle", format!("must lie in (0, 180) degrees, got {}", ph.contact_angle)));
+        }
+        if !(ph.damping.is_finite() && (0.0..1.0).contains(&ph.damping)) {
+            return Err(e("damping", format!("must lie in [0, 1), got {}", ph.damping)));
         }
         if !ph.background_pressure.is_finite() {
             return Err(e("background_pressure", "must be finite"));

@@ -205,6 +205,9 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
+        if ph.damping > 0.0 {
+            post.push(Box::new(crate::integrator::DampingPass { fraction: ph.damping }));
+        }
         if ph.shifting > 0.0 {
             post.push(Box::new(crate::shifting::ShiftingPass { coefficient: ph.shifting, shift: Vec::new() }));
         }

@@ -1,11 +1,22 @@
 """Type stubs of the compiled core (dropsph._core)."""
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, final
 
 import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__all__ = [
+    "SceneError",
+    "DivergenceError",
+    "StabilityError",
+    "Engine",
+    "set_num_threads",
+    "get_num_threads",
+    "iif_force_law",
+    "iif_calibration",
+    "__version__",
+]
 
 class SceneError(ValueError): ...
 class DivergenceError(RuntimeError): ...
@@ -16,9 +27,10 @@ def get_num_threads() -> int: ...
 def iif_force_law(r_over_h: float) -> float: ...
 def iif_calibration() -> List[Tuple[str, int, float, float]]: ...
 
+@final
 class Engine:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         *,
         dim: int,
         dx: float,
@@ -33,7 +45,7 @@ class Engine:
         physics: Dict[str, Any],
         domain: Optional[Tuple[Sequence[float], Sequence[float]]] = None,
         periodic: Optional[Sequence[bool]] = None,
-    ) -> None: ...
+    ) -> "Engine": ...
     def step(self, n: int = 1) -> None: ...
     def run_until(self, t_end: float, max_steps: int = ...) -> int: ...
     @property
@@ -80,3 +92,36 @@ class Engine:
     def kinetic_energy(self) -> float: ...
     def total_energy(self) -> float: ...
     def surface_energy(self) -> float: ...
+    def take_warnings(self) -> List[Tuple[str, int, str]]: ...
+    def set_guard_limits(
+        self,
+        penetration: Optional[float] = None,
+        compression_warn: Optional[float] = None,
+        compression_error: Optional[float] = None,
+        pair_distance_warn: Optional[float] = None,
+        pair_distance_error: Optional[float] = None,
+    ) -> None: ...
+    def checkpoint_extras(self) -> Tuple[float, List[int]]: ...
+    def cached_rates(self) -> Tuple[List[List[float]], List[float], List[float], List[List[float]], bool]: ...
+    def restore_rates(
+        self,
+        acc: npt.NDArray[np.float64],
+        drho: npt.NDArray[np.float64],
+        de: npt.NDArray[np.float64],
+        xsph: npt.NDArray[np.float64],
+    ) -> None: ...
+    def neighbour_reference(self) -> npt.NDArray[np.float64]: ...
+    def restore_neighbour_reference(self, reference: npt.NDArray[np.float64]) -> None: ...
+    def restore_state(
+        self,
+        positions: npt.NDArray[np.float64],
+        velocities: npt.NDArray[np.float64],
+        densities: npt.NDArray[np.float64],
+        pressures: npt.NDArray[np.float64],
+        energies: npt.NDArray[np.float64],
+        time: float,
+        steps: int,
+        dt: float,
+        dt0_acoustic: float,
+        counters: List[int],
+    ) -> None: ...

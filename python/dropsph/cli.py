@@ -270,5 +270,60 @@ def summary_table(results: Sequence[Any]) -> str:
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------ bench, sweep
+
+
+def _configure_bench(p: argparse.ArgumentParser) -> None:
+    from .bench import accuracy, peers, throughput
+
+    bsub = p.add_subparsers(dest="bench", required=True, metavar="BENCH")
+    throughput.add_arguments(bsub.add_parser("throughput", help="particle-steps per second of the dam break"))
+    peers.add_arguments(bsub.add_parser("peers", help="time to solution against PySPH (installs it privately)"))
+    accuracy.add_arguments(bsub.add_parser("accuracy", help="accuracy vs cost of every option"))
+
+
+def _run_bench(args: argparse.Namespace) -> int:
+    return int(args.func(args) or 0)
+
+
+def _configure_sweep(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--we", type=float, nargs="+", default=[100.0, 200.0, 483.0, 760.0, 1000.0])
+    p.add_argument("--resolution", type=int, default=20)
+    p.add_argument("--dim", type=int, choices=(2, 3), default=2)
+    p.add_argument("--t-end", type=float, default=2.0, dest="t_end", help="end time in t* (default 2)")
+    p.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler (default: local)")
+    p.add_argument("--out", default=os.path.join("out", "sweep"))
+
+
+def _sweep_t_end(sim: Any, t_star: float = 2.0) -> float:
+    m = sim.scene.meta
+    return m["impact_time"] + t_star * m["time_scale"]
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    import functools
+
+    from . import scenes
+    from .sweep import sweep
+
+    client = None
+    if args.scheduler:
+        from dask.distributed import Client
+
+        client = Client(args.scheduler)
+    factory = functools.partial(scenes.drop_impact, dim=args.dim, resolution=args.resolution)
+    df = sweep(factory, {"we": args.we}, t_end=functools.partial(_sweep_t_end, t_star=args.t_end), client=client)
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "sweep.csv")
+    df.drop(columns=[c for c in ("traceback",) if c in df.columns]).to_csv(path, index=False)
+    cols = [c for c in ("we", "spread_factor", "steps", "run_time_s", "error") if c in df.columns]
+    print(df[cols].to_string(index=False))
+    print(f"wrote {path}")
+    return 0 if (df["error"] == "").all() else 1
+
+
+register("bench", "benchmarks: throughput, peers, accuracy", _configure_bench, _run_bench)
+register("sweep", "drop-impact sweep over Weber numbers (local or Dask)", _configure_sweep, _run_sweep)
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(main())

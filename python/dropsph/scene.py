@@ -44,6 +44,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "hydrostatic_balance": True,
     "tensile_correction": 0.0,
     "shifting": 0.0,
+    "damping": 0.0,
 }
 
 _CHOICES = {
@@ -53,7 +54,7 @@ _CHOICES = {
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
-_FLOATS = ("shifting", "tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
+_FLOATS = ("damping", "shifting", "tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
 
 
 class Physics:
@@ -109,6 +110,9 @@ class Physics:
     shifting : float
         Particle-shifting coefficient A (Lind 2012 / Skillen 2013; 0 = off,
         2 typical): keeps the particle distribution uniform; not in the paper.
+    damping : float
+        Fraction of every fluid velocity removed after each step, in [0, 1)
+        (0 = off; 0.02 relaxes a drop before impact, PHYSICS.md 10.2).
     hydrostatic_balance : bool
         Keep the Riemann density diffusion from acting on the hydrostatic
         pressure gradient (well-balanced; default True, only with gravity).

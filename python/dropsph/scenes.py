@@ -401,15 +401,13 @@ def drop_impact(
     if relax:
         from .simulation import Simulation
 
-        relax_phys = phys.replace(gravity=(0.0,) * dim, shepard_every=phys.shepard_every)
+        relax_phys = phys.replace(gravity=(0.0,) * dim, damping=0.02)
         pre = Scene(dim, dx, pts, fluid_masses=masses, kernel=kernel, smoothing_ratio=smoothing_ratio,
                     rest_density=density, physics=relax_phys, name="drop_relaxation")
         sim = Simulation(pre)
         t_relax = 20 * R / (relax_phys.sound_speed or sound_speed) if relax_time is None else relax_time
         nf = sim.n_fluid
-        while sim.time < t_relax:
-            sim.step(1)
-            sim.set_velocities(0.98 * np.asarray(sim.velocities)[:nf])
+        sim.run(t_relax)
         pts = np.array(sim.positions[:nf])
         pts -= pts.mean(axis=0)
         rho = np.array(sim.densities[:nf])

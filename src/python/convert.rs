@@ -86,6 +86,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "hydrostatic_balance",
     "tensile_correction",
     "shifting",
+    "damping",
 ];
 
 pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
@@ -131,6 +132,9 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
     }
     if let Some(v) = get(d, "gradient_correction")? {
         p.gradient_correction = v;
+    }
+    if let Some(v) = get(d, "damping")? {
+        p.damping = v;
     }
     if let Some(v) = get(d, "shifting")? {
         p.shifting = v;

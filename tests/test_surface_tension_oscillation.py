@@ -1,0 +1,113 @@
+"""Mode-2 oscillation of a 2D drop (issue 4; PHYSICS.md 11.3).
+
+Theory: omega^2 = (n^3 - n) sigma / (rho R^3) = 6 sigma/(rho R^3), amplitude
+decay rate gamma = 4 nu / R^2. The signal is the deformation
+q(t) = <x^2> - <y^2> about the centroid (mass-weighted), which is
+proportional to the mode-2 amplitude and, unlike the extents, does not jump
+by whole particle spacings. A damped cosine A exp(-gamma t) cos(omega t + phi)
++ c is fitted by Levenberg-Marquardt, starting from the theory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import dropsph
+from dropsph import scenes
+
+SIGMA = 0.0728
+
+
+def deformation(sim):
+    fl = np.asarray(sim.kinds) == 0
+    x = np.asarray(sim.positions)[fl]
+    m = np.asarray(sim.masses)[fl]
+    d = x - (m[:, None] * x).sum(axis=0) / m.sum()
+    return float((m * (d[:, 0] ** 2 - d[:, 1] ** 2)).sum() / m.sum())
+
+
+def fit_damped_cosine(t, q, omega0, gamma0, iterations=200):
+    """Least squares q = A exp(-g t) cos(w t + phi) + c; returns (w, g, A, phi, c, rms)."""
+    t = np.asarray(t, float)
+    q = np.asarray(q, float)
+    # linear start for A, phi, c at the theory's omega and gamma
+    e = np.exp(-gamma0 * t)
+    M = np.stack([e * np.cos(omega0 * t), -e * np.sin(omega0 * t), np.ones_like(t)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(M, q, rcond=None)
+    p = np.array([math.hypot(a, b), gamma0, omega0, math.atan2(b, a), c])
+
+    def model(p):
+        A, g, w, phi, c = p
+        return A * np.exp(-g * t) * np.cos(w * t + phi) + c
+
+    lam = 1e-3
+    r = q - model(p)
+    for _ in range(iterations):
+        A, g, w, phi, c = p
+        ex = np.exp(-g * t)
+        co, si = np.cos(w * t + phi), np.sin(w * t + phi)
+        J = np.stack([ex * co, -t * A * ex * co, -t * A * ex * si, -A * ex * si, np.ones_like(t)], axis=1)
+        H = J.T @ J
+        step = np.linalg.solve(H + lam * np.diag(np.diag(H)), J.T @ r)
+        p_new = p + step
+        r_new = q - model(p_new)
+        if r_new @ r_new < r @ r:
+            p, r, lam = p_new, r_new, lam * 0.3
+            if np.linalg.norm(step[1:3] / np.array([max(abs(p[1]), 1.0), p[2]])) < 1e-10:
+                break
+        else:
+            lam *= 10
+    A, g, w, phi, c = p
+    return w, g, A, phi, c, float(np.sqrt(np.mean(r**2)))
+
+
+def run_oscillation(n, periods, samples_per_period=40):
+    R = 1e-3
+    sc = scenes.oscillating_drop(2, R, R / n, surface_tension=SIGMA)
+    meta = sc.meta
+    omega, gamma, T = meta["omega"], meta["decay_rate"], meta["period"]
+    assert omega == pytest.approx(math.sqrt(6 * SIGMA / (1000.0 * R**3)))
+    assert gamma == pytest.approx(4 * (0.01 / 1000.0) / R**2)
+    sim = dropsph.Simulation(sc)
+    ts, qs = [0.0], [deformation(sim)]
+    for k in range(1, int(periods * samples_per_period) + 1):
+        sim.run(k * T / samples_per_period)
+        ts.append(sim.time)
+        qs.append(deformation(sim))
+    assert np.all(np.isfinite(qs))
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, gamma)
+    report = (f"R/dx={n}: omega fit {w:.1f} rad/s vs theory {omega:.1f} ({w / omega - 1:+.1%}); "
+              f"gamma fit {g:.1f} 1/s vs theory {gamma:.1f} ({g / gamma - 1:+.1%}); amplitude "
+              f"{A / R**2:.2e} R^2, offset {c / R**2:.2e} R^2, rms residual {rms / max(abs(A), 1e-300):.2f} A")
+    return dict(omega=w, gamma=g, A=A, rms=rms, theory_omega=omega, theory_gamma=gamma, report=report,
+                t=np.array(ts), q=np.array(qs))
+
+
+def test_damped_cosine_fit_recovers_known_signal():
+    t = np.linspace(0, 0.03, 121)
+    q = 3e-8 * np.exp(-40 * t) * np.cos(660 * t - 1.2) + 1e-9
+    w, g, A, phi, c, rms = fit_damped_cosine(t, q + 1e-11 * np.sin(5000 * t), 640.0, 30.0)
+    assert w == pytest.approx(660, rel=1e-3)
+    assert g == pytest.approx(40, rel=1e-2)
+
+
+def test_mode2_oscillation_coarse():
+    """Default suite: R/dx = 12 over 2.5 periods. Period within 5%; the decay
+    rate (numerical dissipation is large at this resolution) within a factor 2."""
+    r = run_oscillation(12, 2.5)
+    # the drop must oscillate: the fitted amplitude must carry the signal
+    assert r["rms"] < 0.3 * abs(r["A"]), r["report"]
+    assert 2 * math.pi / r["omega"] == pytest.approx(2 * math.pi / r["theory_omega"], rel=0.05), r["report"]
+    assert 0.5 < r["gamma"] / r["theory_gamma"] < 2.0, r["report"]
+
+
+@pytest.mark.slow
+def test_mode2_oscillation():
+    """R/dx = 25 over 4 periods: period within 5%, decay rate within 20%."""
+    r = run_oscillation(25, 4.0)
+    assert r["rms"] < 0.2 * abs(r["A"]), r["report"]
+    assert 2 * math.pi / r["omega"] == pytest.approx(2 * math.pi / r["theory_omega"], rel=0.05), r["report"]
+    assert r["gamma"] == pytest.approx(r["theory_gamma"], rel=0.20), r["report"]
