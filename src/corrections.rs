@@ -141,6 +141,7 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
         let rho0 = ctx.eos.rest_density;
         let blended: u64 = ctx.correction[..nf]
             .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .map(|(i, l)| {
                 let fluid = nl
@@ -190,6 +191,7 @@ impl<const D: usize> Pass<D> for ShepardPass {
         let (pos, mass, rho_all) = (&p.positions, &p.masses, &p.densities);
         let new_rho: Vec<f64> = (0..nf)
             .into_par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
             .map(|i| {
                 // self term first (R7)
                 let mut num = mass[i] * w0;
@@ -212,7 +214,11 @@ impl<const D: usize> Pass<D> for ShepardPass {
             })
             .collect();
         p.densities[..nf].copy_from_slice(&new_rho);
-        p.pressures[..nf].par_iter_mut().zip(&p.densities[..nf]).for_each(|(pr, &r)| *pr = eos.pressure(r));
+        p.pressures[..nf]
+            .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN)
+            .zip(&p.densities[..nf])
+            .for_each(|(pr, &r)| *pr = eos.pressure(r));
         Ok(())
     }
 }

@@ -55,12 +55,12 @@ impl Clone for Counters {
 
 /// Index of the first non-finite scalar, if any.
 pub fn first_non_finite(values: &[f64]) -> Option<usize> {
-    values.par_iter().position_first(|v| !v.is_finite())
+    values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.is_finite())
 }
 
 /// Index of the first vector with a non-finite component, if any.
 pub fn first_non_finite_vec<const D: usize>(values: &[Vector<D>]) -> Option<usize> {
-    values.par_iter().position_first(|v| !v.iter().all(|c| c.is_finite()))
+    values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.iter().all(|c| c.is_finite()))
 }
 
 pub struct FieldCheck<'a, const D: usize> {

@@ -222,7 +222,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
         {
             let (p, eos) = (&ctx.particles, &ctx.eos);
-            packed.par_iter_mut().enumerate().for_each(|(k, q)| {
+            packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(k, q)| {
                 let rho = p.densities[k];
                 *q = Packed {
                     x: p.positions[k],
@@ -241,6 +241,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         let stats: PairStats = if ENERGY {
             (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
                 .into_par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
                     let o = this.particle(c, pk, i);
@@ -253,6 +254,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         } else {
             (&mut rates.drho[..nf], &mut rates.acc[..nf])
                 .into_par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a))| {
                     let o = this.particle(c, pk, i);
@@ -283,7 +285,7 @@ impl<const D: usize> Pass<D> for GravityPass {
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let g = ctx.params.gravity;
         let nf = ctx.particles.n_fluid;
-        ctx.rates.acc[..nf].par_iter_mut().for_each(|a| *a += g);
+        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|a| *a += g);
         Ok(())
     }
 }

@@ -121,6 +121,7 @@ pub fn check<const D: usize>(
             let kernel = ctx.kernel;
             let bad: Vec<usize> = (0..nf)
                 .into_par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
                 .filter(|&i| {
                     let s: f64 = nl
                         .fluid_wall
@@ -151,16 +152,21 @@ pub fn check<const D: usize>(
 
     // compression |rho/rho0 - 1|
     let rho0 = ctx.eos.rest_density;
-    let (imax, cmax) = p.densities[..nf].par_iter().enumerate().map(|(i, &r)| (i, (r / rho0 - 1.0).abs())).reduce(
-        || (0, 0.0),
-        |a, b| {
-            if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                b
-            } else {
-                a
-            }
-        },
-    );
+    let (imax, cmax) = p.densities[..nf]
+        .par_iter()
+        .with_min_len(crate::MIN_PAR_LEN)
+        .enumerate()
+        .map(|(i, &r)| (i, (r / rho0 - 1.0).abs()))
+        .reduce(
+            || (0, 0.0),
+            |a, b| {
+                if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
     counters.max_compression = counters.max_compression.max(cmax);
     if cmax > limits.compression_error {
         return Err(SimError::Stability {

@@ -43,6 +43,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
+        .with_min_len(crate::MIN_PAR_LEN)
         .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
         .reduce(
             || (usize::MAX, f64::INFINITY),
@@ -63,16 +64,21 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
         }
     }
     if use_acc && !ctx.rates.acc.is_empty() {
-        let (i, a_max) = ctx.rates.acc[..nf].par_iter().enumerate().map(|(i, a)| (i, a.norm())).reduce(
-            || (usize::MAX, 0.0),
-            |a, b| {
-                if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                    b
-                } else {
-                    a
-                }
-            },
-        );
+        let (i, a_max) = ctx.rates.acc[..nf]
+            .par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
+            .enumerate()
+            .map(|(i, a)| (i, a.norm()))
+            .reduce(
+                || (usize::MAX, 0.0),
+                |a, b| {
+                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
+                        b
+                    } else {
+                        a
+                    }
+                },
+            );
         if a_max > 0.0 {
             let dt = 0.25 * (h / a_max).sqrt();
             if dt < best.dt {
@@ -153,23 +159,35 @@ impl<const D: usize> StepStart<D> {
         let rates = &ctx.rates;
         let p = &mut ctx.particles;
         let xsph = !rates.xsph.is_empty();
-        (&mut p.positions[..nf], &mut p.velocities[..nf]).into_par_iter().enumerate().for_each(|(i, (x, v))| {
-            let mut rate = *v;
-            if xsph {
-                rate += rates.xsph[i];
-            }
-            *x = self.positions[i] + rate * tau;
-            if periodic {
-                dom.wrap(x);
-            }
-            *v = self.velocities[i] + rates.acc[i] * tau;
-        });
-        (&mut p.densities[..nf], &mut p.pressures[..nf]).into_par_iter().enumerate().for_each(|(i, (rho, pr))| {
-            *rho = self.densities[i] + rates.drho[i] * tau;
-            *pr = eos.pressure(*rho);
-        });
+        (&mut p.positions[..nf], &mut p.velocities[..nf])
+            .into_par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
+            .enumerate()
+            .for_each(|(i, (x, v))| {
+                let mut rate = *v;
+                if xsph {
+                    rate += rates.xsph[i];
+                }
+                *x = self.positions[i] + rate * tau;
+                if periodic {
+                    dom.wrap(x);
+                }
+                *v = self.velocities[i] + rates.acc[i] * tau;
+            });
+        (&mut p.densities[..nf], &mut p.pressures[..nf])
+            .into_par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
+            .enumerate()
+            .for_each(|(i, (rho, pr))| {
+                *rho = self.densities[i] + rates.drho[i] * tau;
+                *pr = eos.pressure(*rho);
+            });
         if !p.energies.is_empty() {
-            p.energies[..nf].par_iter_mut().enumerate().for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
+            p.energies[..nf]
+                .par_iter_mut()
+                .with_min_len(crate::MIN_PAR_LEN)
+                .enumerate()
+                .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
         }
     }
 }
@@ -180,15 +198,25 @@ pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let eos = ctx.eos;
     let rates = &ctx.rates;
     let p = &mut ctx.particles;
-    p.velocities[..nf].par_iter_mut().zip(&rates.acc[..nf]).for_each(|(v, a)| *v += a * tau);
-    (&mut p.densities[..nf], &mut p.pressures[..nf]).into_par_iter().zip(&rates.drho[..nf]).for_each(
-        |((rho, pr), dr)| {
+    p.velocities[..nf]
+        .par_iter_mut()
+        .with_min_len(crate::MIN_PAR_LEN)
+        .zip(&rates.acc[..nf])
+        .for_each(|(v, a)| *v += a * tau);
+    (&mut p.densities[..nf], &mut p.pressures[..nf])
+        .into_par_iter()
+        .with_min_len(crate::MIN_PAR_LEN)
+        .zip(&rates.drho[..nf])
+        .for_each(|((rho, pr), dr)| {
             *rho += dr * tau;
             *pr = eos.pressure(*rho);
-        },
-    );
+        });
     if !p.energies.is_empty() {
-        p.energies[..nf].par_iter_mut().zip(&rates.de[..nf]).for_each(|(e, de)| *e += de * tau);
+        p.energies[..nf]
+            .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN)
+            .zip(&rates.de[..nf])
+            .for_each(|(e, de)| *e += de * tau);
     }
 }
 
@@ -200,16 +228,20 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
     let rates = &ctx.rates;
     let xsph = !rates.xsph.is_empty();
     let p = &mut ctx.particles;
-    (&mut p.positions[..nf], &p.velocities[..nf]).into_par_iter().enumerate().for_each(|(i, (x, v))| {
-        let mut rate = *v;
-        if xsph {
-            rate += rates.xsph[i];
-        }
-        *x += rate * dt;
-        if periodic {
-            dom.wrap(x);
-        }
-    });
+    (&mut p.positions[..nf], &p.velocities[..nf])
+        .into_par_iter()
+        .with_min_len(crate::MIN_PAR_LEN)
+        .enumerate()
+        .for_each(|(i, (x, v))| {
+            let mut rate = *v;
+            if xsph {
+                rate += rates.xsph[i];
+            }
+            *x += rate * dt;
+            if periodic {
+                dom.wrap(x);
+            }
+        });
 }
 
 /// Velocity damping v <- (1 - d) v after every step: relaxes a scene to
@@ -228,7 +260,7 @@ impl<const D: usize> crate::pipeline::Pass<D> for DampingPass {
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let keep = 1.0 - self.fraction;
-        ctx.particles.velocities[..nf].par_iter_mut().for_each(|v| *v *= keep);
+        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|v| *v *= keep);
         Ok(())
     }
 }

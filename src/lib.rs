@@ -30,6 +30,12 @@
 // Index loops over the D axes read more clearly than iterator chains here.
 #![allow(clippy::needless_range_loop)]
 
+/// Smallest number of particles a rayon task takes: below it the split
+/// overhead (a few microseconds) costs more than the work, which matters for
+/// drop-sized scenes of a few thousand particles. Gather loops give the
+/// same result for any split, so this only changes speed.
+pub const MIN_PAR_LEN: usize = 128;
+
 pub mod corrections;
 pub mod diagnostics;
 pub mod eos;

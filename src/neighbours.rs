@@ -82,6 +82,7 @@ impl Csr {
     pub fn build(&mut self, n_rows: usize, f: impl Fn(usize, &mut Vec<u32>) + Sync) {
         const CHUNK: usize = 256;
         let n_chunks = n_rows.div_ceil(CHUNK);
+        // one task per chunk of rows (the chunk is the grain already)
         let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n_chunks)
             .into_par_iter()
             .map(|c| {
@@ -178,6 +179,7 @@ impl<const D: usize> CellGrid<D> {
         let this = &*self;
         let new: Vec<(u64, u32)> = positions[range]
             .par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32))
             .collect();
@@ -300,6 +302,7 @@ impl<const D: usize> NeighbourLists<D> {
         let (dom, r) = (&self.domain, &self.reference);
         positions[..n_fluid]
             .par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
             .zip(&r[..n_fluid])
             .map(|(x, x0)| dom.displacement(x, x0).norm_squared())
             .reduce(|| 0.0, f64::max)

@@ -40,7 +40,7 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         self.shift.resize(nf * D, 0.0);
-        self.shift.par_chunks_mut(D).enumerate().for_each(|(i, out)| {
+        self.shift.par_chunks_mut(D).with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
             let xi = p.positions[i];
             let mut grad = Vector::<D>::zeros();
             let mut grad_c = Vector::<D>::zeros();
@@ -84,7 +84,7 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let shift = &self.shift;
         let dom = ctx.neighbours.domain;
         let periodic = dom.any_periodic();
-        ctx.particles.positions[..nf].par_iter_mut().enumerate().for_each(|(i, x)| {
+        ctx.particles.positions[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, x)| {
             for k in 0..D {
                 x[k] += shift[i * D + k];
             }

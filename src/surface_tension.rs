@@ -109,7 +109,7 @@ impl<const D: usize> Pass<D> for SurfaceTensionPass {
         let inv_h = 1.0 / ctx.kernel.h;
         let (s_ff, s_fw) = (ctx.params.s_ff, ctx.params.s_fw);
         let min_r = 1e-6 * ctx.kernel.h;
-        ctx.rates.acc[..nf].par_iter_mut().enumerate().for_each(|(i, a)| {
+        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, a)| {
             let xi = p.positions[i];
             let mut f = Vector::<D>::zeros();
             for &j in nl.fluid_fluid.row(i) {

@@ -41,6 +41,7 @@ impl<const D: usize> Pass<D> for WallStatePass {
         // (p_w, rho_w, v_tilde, clamped)
         let out: Vec<_> = (0..n_wall)
             .into_par_iter()
+            .with_min_len(crate::MIN_PAR_LEN)
             .map(|w| {
                 let xw = pos[nf + w];
                 let (mut sw, mut sp) = (0.0, 0.0);

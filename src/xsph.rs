@@ -35,7 +35,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<F> {
             p: p.pressures[k],
             c: eos.sound(p.densities[k]),
         };
-        ctx.rates.xsph[..nf].par_iter_mut().enumerate().for_each(|(i, out)| {
+        ctx.rates.xsph[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
             let si = state(i);
             let mut s = Vector::<D>::zeros();
             for &j in nl.fluid_fluid.row(i) {

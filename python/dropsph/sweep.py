@@ -111,7 +111,11 @@ def sweep(
                 if bar is not None:
                     bar.update(1)
         else:
-            with ProcessPoolExecutor(max_workers=max_workers) as ex:
+            # spawn, not fork: the parent holds the core's worker threads, and
+            # a forked child inheriting their locks can deadlock
+            import multiprocessing as mp
+
+            with ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn")) as ex:
                 futs = {ex.submit(_run_case, scene_factory, c, t_end, summarize): c for c in cases}
                 for fut in as_completed(futs):
                     try:
