@@ -20,6 +20,12 @@ lines are printed in the Rust syntax of ``CALIBRATION`` in
 src/surface_tension.rs. A fit that is not a usable calibration (sigma_num
 <= 0, or a poor straight line) is printed commented out, with the reason.
 
+The same relaxed drops also give the energy route: the potential energy
+E = E_IIF + E_EOS (pair potential s h phi plus the Tait internal energy) is
+fitted as E = N e_bulk + gamma S (S the perimeter in 2D, the area in 3D),
+and kappa_energy = kappa_current * sigma / gamma is printed as a second set
+of lines. docs/calibration.md explains why the two routes disagree.
+
 Examples::
 
     RAYON_NUM_THREADS=1 python scripts/calibrate_iif.py --kernel cubic --dim 2
@@ -123,13 +129,40 @@ def settle(scene: dropsph.Scene, t_min: float, t_max: float, chunk: float = 0.25
             break
     t_arr, p_arr = np.array(ts), np.array(ps)
     sel = t_arr >= t_arr[-1] - average - 1e-9
-    x = np.asarray(sim.positions)[: sim.n_fluid]
+    nf = sim.n_fluid
+    x = np.asarray(sim.positions)[:nf]
     cov = np.cov((x - x.mean(axis=0)).T, bias=True)
     eig = np.linalg.eigvalsh(cov)
+    rho = np.asarray(sim.densities)[:nf]
+    m = np.asarray(sim.masses)[:nf]
+    volume = float(np.sum(m / rho))
+    surface = 2 * math.sqrt(math.pi * volume) if scene.dim == 2 else (36 * math.pi * volume**2) ** (1 / 3)
     return dict(p_in=float(p_arr[sel].mean()), p_std=float(p_arr[sel].std()), t_end=float(t_arr[-1]),
-                settled=bool(vmax < v_tol), v_over_tol=vmax / v_tol, steps=sim.steps, n_particles=sim.n_fluid,
+                settled=bool(vmax < v_tol), v_over_tol=vmax / v_tol, steps=sim.steps, n_particles=nf,
                 s_ff=float(sim.iif_strengths[0]), sound_speed=sim.sound_speed,
-                aspect=float(math.sqrt(eig[-1] / eig[0])))
+                aspect=float(math.sqrt(eig[-1] / eig[0])), volume=volume, surface=surface,
+                e_iif=float(sim._engine.surface_energy()), e_eos=eos_energy(rho, m, sim.sound_speed, scene.rest_density),
+                e_kin=sim.kinetic_energy())
+
+
+def eos_energy(rho: np.ndarray, m: np.ndarray, c0: float, rho0: float) -> float:
+    """sum m e(rho) with e = int_rho0^rho p/rho'^2 drho' for the Tait EOS (gamma = 7)."""
+    B = rho0 * c0 * c0 / 7
+    e = B * ((rho**6 - rho0**6) / (6 * rho0**7) + 1 / rho - 1 / rho0)
+    return float(np.sum(m * e))
+
+
+def energy_fit(rows) -> Dict[str, float]:
+    """Energy route: E_IIF + E_EOS = N e_bulk + gamma * S over the radii
+    (S = perimeter in 2D, area in 3D, from the SPH volume sum m/rho)."""
+    N = np.array([r["n_particles"] for r in rows], dtype=float)
+    S = np.array([r["surface"] for r in rows])
+    E = np.array([r["e_iif"] + r["e_eos"] for r in rows])
+    A = np.stack([N, S], axis=1)
+    (e_bulk, gamma), *_ = np.linalg.lstsq(A, E, rcond=None)
+    res = E - A @ np.array([e_bulk, gamma])
+    return dict(e_bulk=float(e_bulk), gamma=float(gamma),
+                max_rel_residual=float(np.abs(res / (gamma * S)).max()) if gamma != 0 else float("nan"))
 
 
 def fit(radii_m: np.ndarray, p: np.ndarray, k: int) -> Dict[str, float]:
@@ -170,12 +203,20 @@ def calibrate(kernel: str, dim: int, ratio: float, radii, dx: float, sigma: floa
     f["kappa"] = kappa_cur * sigma / f["sigma_num"] if f["sigma_num"] > 0 else float("nan")
     f["valid"] = not reasons
     f["reasons"] = reasons
+    ef = energy_fit(rows)
+    ef["kappa"] = kappa_cur * sigma / ef["gamma"] if ef["gamma"] > 0 else float("nan")
+    f["energy"] = ef
     return dict(kernel=kernel, dim=dim, ratio=ratio, dx=dx, init=init, physics=physics, rows=rows, fit=f)
 
 
-def rust_line(res: Dict[str, Any]) -> str:
+def rust_line(res: Dict[str, Any], route: str = "laplace") -> str:
     f = res["fit"]
     radii = ",".join(str(r["n"]) for r in res["rows"])
+    if route == "energy":
+        ef = f["energy"]
+        line = f"({KERNEL_RUST[res['kernel']]}, {res['dim']}, {res['ratio']}, {ef['kappa']:.4f}),"
+        return (f"    {line} // energy route, R/dx = {radii}, dx = {res['dx']:g} m, init {res['init']}: "
+                f"gamma/sigma = {ef['gamma'] / f['sigma']:.4f} at kappa = {f['kappa_current']:.4f}")
     where = (f"Laplace slope, R/dx = {radii}, dx = {res['dx']:g} m, init {res['init']}: "
              f"sigma_num/sigma = {f['sigma_num'] / f['sigma']:.4f} at kappa = {f['kappa_current']:.4f}")
     line = f"({KERNEL_RUST[res['kernel']]}, {res['dim']}, {res['ratio']}, {f['kappa']:.4f}),"
@@ -218,10 +259,17 @@ def main(argv=None) -> int:
                       f"(sigma_num/sigma = {f['sigma_num'] / a.sigma:.4f}), R^2 = {f['r2']:.3f}, "
                       f"max residual = {f['max_residual']:.2f} Pa, kappa_current = {f['kappa_current']:.4f}",
                       flush=True)
+                ef = f["energy"]
+                print(f"  energy route: gamma = {ef['gamma']:.5f} N/m (gamma/sigma = {ef['gamma'] / a.sigma:.4f}), "
+                      f"e_bulk = {ef['e_bulk']:.4e} J per particle, max residual = {ef['max_rel_residual']:.1%} "
+                      f"of gamma S -> kappa_energy = {ef['kappa']:.4f}", flush=True)
                 results.append(res)
-    print("\n// CALIBRATION table lines (src/surface_tension.rs):")
+    print("\n// CALIBRATION table lines (src/surface_tension.rs), Laplace route (PHYSICS.md 7.4):")
     for res in results:
         print(rust_line(res))
+    print("// energy route (surface excess of the IIF + EOS energy of the same relaxed drops):")
+    for res in results:
+        print(rust_line(res, route="energy"))
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(results, fh, indent=1, default=float)

@@ -53,13 +53,27 @@ impl Clone for Counters {
     }
 }
 
+/// x * 0 is 0 for finite x and NaN for NaN or +-inf, so one vectorisable
+/// sum tells whether a whole array is finite (no overflow possible); the
+/// index search runs only when it is not.
+#[inline]
+fn all_finite(values: impl Iterator<Item = f64>) -> bool {
+    values.map(|v| v * 0.0).sum::<f64>() == 0.0
+}
+
 /// Index of the first non-finite scalar, if any.
 pub fn first_non_finite(values: &[f64]) -> Option<usize> {
+    if all_finite(values.iter().copied()) {
+        return None;
+    }
     values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.is_finite())
 }
 
 /// Index of the first vector with a non-finite component, if any.
 pub fn first_non_finite_vec<const D: usize>(values: &[Vector<D>]) -> Option<usize> {
+    if all_finite(values.iter().flat_map(|v| v.iter().copied())) {
+        return None;
+    }
     values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.iter().all(|c| c.is_finite()))
 }
 

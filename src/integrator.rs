@@ -192,10 +192,9 @@ impl<const D: usize> StepStart<D> {
     }
 }
 
-/// Kick: v += tau a, rho += tau d rho/dt (and e), then p = p(rho).
+/// Kick: v += tau a.
 pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let nf = ctx.particles.n_fluid;
-    let eos = ctx.eos;
     let rates = &ctx.rates;
     let p = &mut ctx.particles;
     p.velocities[..nf]
@@ -203,6 +202,14 @@ pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
         .with_min_len(crate::MIN_PAR_LEN)
         .zip(&rates.acc[..nf])
         .for_each(|(v, a)| *v += a * tau);
+}
+
+/// rho += tau d rho/dt (and e += tau de/dt), then p = p(rho).
+pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
+    let nf = ctx.particles.n_fluid;
+    let eos = ctx.eos;
+    let rates = &ctx.rates;
+    let p = &mut ctx.particles;
     (&mut p.densities[..nf], &mut p.pressures[..nf])
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN)

@@ -23,6 +23,10 @@ pub enum IntegratorKind {
     Midpoint,
     /// Kick-drift-kick (velocity Verlet), one evaluation per step.
     KickDriftKick,
+    /// Predict-evaluate-correct as in PySPH: the midpoint scheme whose
+    /// predictor reuses the rates of the previous step's mid-point
+    /// evaluation, so one evaluation per step.
+    PredictEvaluateCorrect,
 }
 
 /// The physics switches and numbers of a scene. Units SI.

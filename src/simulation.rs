@@ -7,7 +7,7 @@ use crate::eos::Tait;
 use crate::equations::{FluidRatesPass, GravityPass};
 use crate::error::SimError;
 use crate::guards::{GuardCounters, GuardLimits, Warning};
-use crate::integrator::{drift, kick, stable_time_step, StepStart, TimeStep};
+use crate::integrator::{advance_density, drift, kick, stable_time_step, StepStart, TimeStep};
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourLists;
 use crate::particles::{Particles, Vector, FLUID, WALL};
@@ -264,7 +264,14 @@ impl<const D: usize> Simulation<D> {
         self.ctx.step
     }
 
-    fn check_rates(&self, pass: &str) -> Result<(), SimError> {
+    fn check_rates(&mut self, pass: &str) -> Result<(), SimError> {
+        let t0 = Instant::now();
+        let r = self.check_rates_inner(pass);
+        self.pipeline.record("finite_checks", t0.elapsed().as_secs_f64());
+        r
+    }
+
+    fn check_rates_inner(&self, pass: &str) -> Result<(), SimError> {
         let nf = self.ctx.particles.n_fluid;
         let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &self.ctx.particles.ids };
         let r = &self.ctx.rates;
@@ -279,7 +286,14 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    fn check_state(&self, pass: &str) -> Result<(), SimError> {
+    fn check_state(&mut self, pass: &str) -> Result<(), SimError> {
+        let t0 = Instant::now();
+        let r = self.check_state_inner(pass);
+        self.pipeline.record("finite_checks", t0.elapsed().as_secs_f64());
+        r
+    }
+
+    fn check_state_inner(&self, pass: &str) -> Result<(), SimError> {
         let p = &self.ctx.particles;
         let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
         chk.vector("position", pass, &p.positions)?;
@@ -293,7 +307,9 @@ impl<const D: usize> Simulation<D> {
     /// rolled back to the start of the step and the error returned.
     pub fn step(&mut self) -> Result<(), SimError> {
         let counters = self.ctx.counters.snapshot();
+        let t0 = Instant::now();
         self.start.save(&self.ctx);
+        self.pipeline.record("save_state", t0.elapsed().as_secs_f64());
         match self.try_step() {
             Ok(()) => Ok(()),
             Err(e) => {
@@ -310,8 +326,12 @@ impl<const D: usize> Simulation<D> {
             return self.try_step_kdk();
         }
         let dt = self.dt;
-        self.pipeline.evaluate(&mut self.ctx)?;
-        self.check_rates("rates at t_n")?;
+        let pec = self.scene.physics.integrator == IntegratorKind::PredictEvaluateCorrect;
+        if !(pec && self.rates_valid) {
+            self.pipeline.evaluate(&mut self.ctx)?;
+            self.check_rates("rates at t_n")?;
+        }
+        self.rates_valid = false;
         let t0 = Instant::now();
         self.start.advance(&mut self.ctx, 0.5 * dt);
         self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
@@ -327,14 +347,20 @@ impl<const D: usize> Simulation<D> {
         if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
+        } else if pec {
+            // the mid-point rates serve the next predictor, unless a
+            // post-step pass changed the state
+            self.rates_valid = !self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step));
         }
         r
     }
 
-    /// Kick-drift-kick: v^{n+1/2} = v^n + dt/2 a^n, x^{n+1} = x^n + dt v^{n+1/2},
-    /// one evaluation at (x^{n+1}, v^{n+1/2}), v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
-    /// Density and energy are kicked like the velocity. The rates of the
-    /// evaluation are reused by the next step's first kick.
+    /// Kick-drift-kick: v^{n+1/2} = v^n + dt/2 a^n; x^{n+1} = x^n + dt v^{n+1/2}
+    /// and rho^{n+1} = rho^n + dt D rho^n (density moves with the positions:
+    /// kicking it with the velocity, in two halves, was measured unstable at
+    /// cfl 0.25 in the dam break); one evaluation at (x, v, rho)^{n+1/2..1};
+    /// v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}. The rates of the evaluation are
+    /// reused by the next step.
     fn try_step_kdk(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         if !self.rates_valid {
@@ -345,6 +371,7 @@ impl<const D: usize> Simulation<D> {
         let t0 = Instant::now();
         kick(&mut self.ctx, 0.5 * dt);
         drift(&mut self.ctx, dt);
+        advance_density(&mut self.ctx, dt);
         self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
         self.rates_valid = false;
         self.pipeline.evaluate(&mut self.ctx)?;

@@ -1,7 +1,6 @@
 """IIF force law F(R) = 1 - 57/48 R^2 + 45/96 R^3 (PHYSICS.md 7.1), as
 exposed by the compiled core (``dropsph._core.iif_force_law``)."""
 
-import math
 
 import numpy as np
 import pytest

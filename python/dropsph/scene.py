@@ -50,7 +50,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
 _CHOICES = {
     "formulation": ("riemann", "classic"),
     "wall_slip": ("no-slip", "free-slip"),
-    "integrator": ("midpoint", "kdk"),
+    "integrator": ("midpoint", "kdk", "pec"),
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
@@ -100,10 +100,13 @@ class Physics:
         Expected peak flow speed in m/s, used by the automatic sound speed.
     background_pressure : float
         Pressure in Pa added to the EOS (Taylor-Green only).
-    integrator : {"midpoint", "kdk"}
+    integrator : {"midpoint", "kdk", "pec"}
         Time integrator: explicit midpoint predictor-corrector (two rate
-        evaluations per step, PHYSICS.md 9) or kick-drift-kick velocity
-        Verlet (one evaluation per step).
+        evaluations per step, PHYSICS.md 9), kick-drift-kick velocity
+        Verlet (one evaluation per step; unstable with the classic
+        formulation at cfl 0.25, measured) or PySPH-style
+        predict-evaluate-correct (the midpoint scheme whose predictor reuses
+        the previous mid-point rates: one evaluation per step).
     tensile_correction : float
         Monaghan 2000 artificial-pressure coefficient against clumping at
         negative pressure (0 = off, 0.2 typical).

@@ -170,7 +170,8 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
         p.integrator = match s.as_str() {
             "midpoint" => IntegratorKind::Midpoint,
             "kdk" => IntegratorKind::KickDriftKick,
-            _ => return Err(scene_err("integrator", format!("must be 'midpoint' or 'kdk', got '{s}'"))),
+            "pec" => IntegratorKind::PredictEvaluateCorrect,
+            _ => return Err(scene_err("integrator", format!("must be 'midpoint', 'kdk' or 'pec', got '{s}'"))),
         };
     }
     Ok(p)

@@ -59,14 +59,17 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dx", type=float, default=0.0125)
     p.add_argument("--steps", type=int, default=1000, help="PySPH steps (sets the end time)")
     p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--integrator", default="kdk", choices=["kdk", "midpoint"])
+    p.add_argument("--integrator", default="pec", choices=["pec", "midpoint", "kdk"],
+                   help="pec: one evaluation per step, like PySPH's PEC (default)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     py = ensure_pysph()
     run_pysph(py, args.dx, 10, args.threads)  # compiles PySPH's generated code once
-    peer = run_pysph(py, args.dx, args.steps, args.threads)
+    # best of two timed runs (the first may still pay one-off costs)
+    peer = min((run_pysph(py, args.dx, args.steps, args.threads) for _ in range(2)),
+               key=lambda r: float(r["solve_s"]))
     t_end = float(peer["t_end"])
     peer_s = float(peer["solve_s"])
     set_num_threads(args.threads)

@@ -34,7 +34,7 @@ def measure(n_fluid: int, threads: int, steps: int, formulation: str, integrator
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
-    p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--threads", type=int, nargs="+", default=[1, 2], dest="thread_counts")
     p.add_argument("--steps", type=int, default=0, help="steps per size (default: about 2e7 particle-steps)")
     p.add_argument("--formulation", default="classic", choices=["classic", "riemann"])
     p.add_argument("--integrator", default="midpoint", choices=["midpoint", "kdk"])
@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     rows: List[Dict[str, float]] = []
     for n in args.sizes:
         base = None
-        for t in args.threads:
+        for t in args.thread_counts:
             steps = args.steps or max(5, int(2e7 / n))
             r = measure(n, t, steps, args.formulation, args.integrator)
             rows.append(r)
