@@ -37,7 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2], dest="thread_counts")
     p.add_argument("--steps", type=int, default=0, help="steps per size (default: about 2e7 particle-steps)")
     p.add_argument("--formulation", default="classic", choices=["classic", "riemann"])
-    p.add_argument("--integrator", default="midpoint", choices=["midpoint", "kdk"])
+    p.add_argument("--integrator", default="pec", choices=["pec", "midpoint", "kdk"])
     p.set_defaults(func=run)
 
 
