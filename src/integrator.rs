@@ -158,17 +158,12 @@ impl<const D: usize> StepStart<D> {
         let periodic = dom.any_periodic();
         let rates = &ctx.rates;
         let p = &mut ctx.particles;
-        let xsph = !rates.xsph.is_empty();
         (&mut p.positions[..nf], &mut p.velocities[..nf])
             .into_par_iter()
             .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .for_each(|(i, (x, v))| {
-                let mut rate = *v;
-                if xsph {
-                    rate += rates.xsph[i];
-                }
-                *x = self.positions[i] + rate * tau;
+                *x = self.positions[i] + position_rate(v, &rates.xsph, i) * tau;
                 if periodic {
                     dom.wrap(x);
                 }
@@ -227,24 +222,30 @@ pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     }
 }
 
+/// dx/dt of fluid particle i: its velocity plus the XSPH correction, which
+/// is an empty array when XSPH is off.
+#[inline]
+fn position_rate<const D: usize>(v: &Vector<D>, xsph: &[Vector<D>], i: usize) -> Vector<D> {
+    if xsph.is_empty() {
+        *v
+    } else {
+        v + xsph[i]
+    }
+}
+
 /// Drift: x += dt (v + XSPH correction), wrapped into a periodic box.
 pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
     let nf = ctx.particles.n_fluid;
     let dom = ctx.neighbours.domain;
     let periodic = dom.any_periodic();
     let rates = &ctx.rates;
-    let xsph = !rates.xsph.is_empty();
     let p = &mut ctx.particles;
     (&mut p.positions[..nf], &p.velocities[..nf])
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN)
         .enumerate()
         .for_each(|(i, (x, v))| {
-            let mut rate = *v;
-            if xsph {
-                rate += rates.xsph[i];
-            }
-            *x += rate * dt;
+            *x += position_rate(v, &rates.xsph, i) * dt;
             if periodic {
                 dom.wrap(x);
             }

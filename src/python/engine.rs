@@ -185,48 +185,33 @@ impl Engine {
             .ok_or_else(|| scene_err("kernel", format!("unknown kernel '{kernel}'; use 'cubic' or 'wendland'")))?;
         let phys = super::convert::physics(physics)?;
         let periodic = periodic.unwrap_or_else(|| vec![false; dim]);
+        // one scene builder, dispatched once on the dimension
+        macro_rules! make {
+            ($d:literal, $variant:ident) => {{
+                let sc = build::<$d>(
+                    dx,
+                    smoothing_ratio,
+                    kind,
+                    rest_density,
+                    &fluid_positions,
+                    &fluid_velocities,
+                    &fluid_densities,
+                    &fluid_masses,
+                    &wall_positions,
+                    domain,
+                    periodic,
+                    phys,
+                )?;
+                Inner::$variant(Box::new(
+                    py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
+                ))
+            }};
+        }
         let inner = match dim {
-            2 => {
-                let sc = build::<2>(
-                    dx,
-                    smoothing_ratio,
-                    kind,
-                    rest_density,
-                    &fluid_positions,
-                    &fluid_velocities,
-                    &fluid_densities,
-                    &fluid_masses,
-                    &wall_positions,
-                    domain,
-                    periodic,
-                    phys,
-                )?;
-                Inner::D2(Box::new(
-                    py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
-                ))
-            }
-            3 => {
-                let sc = build::<3>(
-                    dx,
-                    smoothing_ratio,
-                    kind,
-                    rest_density,
-                    &fluid_positions,
-                    &fluid_velocities,
-                    &fluid_densities,
-                    &fluid_masses,
-                    &wall_positions,
-                    domain,
-                    periodic,
-                    phys,
-                )?;
-                Inner::D3(Box::new(
-                    py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
-                ))
-            }
+            2 => make!(2, D2),
+            3 => make!(3, D3),
             _ => return Err(scene_err("dim", format!("must be 2 or 3, got {dim}"))),
         };
-        let _ = physics;
         Ok(Self { inner })
     }
 
