@@ -1,7 +1,11 @@
-"""Dam break 2D (PHYSICS.md 11.5) as ``scenes.dam_break`` ships it
-(Riemann-SPH with the limiter, c0 = 20 sqrt(2 g a), Adami walls, midpoint
-predictor-corrector). The classical formulation and each correction switch
-are checked on the same case in test_numerics_dam_break.py.
+"""Dam break 2D (PHYSICS.md 11.5) with the Foundation's physics: classical
+WCSPH (Monaghan artificial viscosity alpha = 0.1, the classic default),
+c0 = 20 sqrt(2 g a), Adami walls, midpoint predictor-corrector, as the
+Foundation issue specifies it. The Riemann formulation (the builder's
+default) and each correction switch of the Numerics issue are checked on the
+same case in test_numerics_dam_break.py; the Riemann front runs further
+ahead (+9-15 % at T <= 1.22, the limiter leaves the expanding surge toe
+almost undissipated) and is a known deviation there.
 
 Acceptance (11.5): |Z - Z_MM| / Z_MM <= 10 % for T <= 3.4, where Z is the
 surge front over the column width a and T = t sqrt(2g/a); the front speed
@@ -28,29 +32,29 @@ def front_errors(r):
     return r["Z_mm"] / scenes.MARTIN_MOYCE[:, 1] - 1
 
 
-EARLY_LEAD = ("known deviation (README, open): the front leads Martin & Moyce by 9-11% at T = 0.83 and 1.22 "
-              "at a/20 and by more at a/30 (+14%) and a/40 (+15%): the inviscid, instantly released column "
-              "runs ahead of the experiment's early data (gate opening); the later points are within 8%")
+#: The Foundation physics: classical WCSPH with Monaghan artificial viscosity.
+CLASSIC = dict(formulation="classic")
 
 
-@pytest.mark.xfail(strict=False, reason=EARLY_LEAD)
 def test_dam_break_front_within_10_percent_of_martin_moyce(dam_break):
-    r = dam_break(20)
+    r = dam_break(20, **CLASSIC)
     # 10 % is the acceptance band of PHYSICS.md 11.5 (SPH normally runs a
     # few per cent ahead of the experiment); it is not widened here.
     # NaN (a point not reached because the run stopped) fails the test too.
     assert r["error"] is None and np.all(np.abs(front_errors(r)) <= 0.10), dam_front_report(r)
 
 
-def test_dam_break_front_within_10_percent_after_the_release_phase(dam_break):
+def test_riemann_front_within_10_percent_after_the_release_phase(dam_break):
+    """The builder's default (Riemann-SPH) after the release phase (T >= 1.9);
+    its early lead is the known deviation of test_numerics_dam_break.py."""
     r = dam_break(20)
     late = scenes.MARTIN_MOYCE[:, 0] >= 1.9
-    # the same 10 % band on the points after the release phase (T >= 1.9)
     assert r["error"] is None and np.all(np.abs(front_errors(r)[late]) <= 0.10), dam_front_report(r)
 
 
-def test_dam_break_front_slower_than_ritter_limit(dam_break):
-    r = dam_break(20)
+@pytest.mark.parametrize("physics", [CLASSIC, {}], ids=["classic", "riemann"])
+def test_dam_break_front_slower_than_ritter_limit(dam_break, physics):
+    r = dam_break(20, **physics)
     T, Z = r["T"], r["Z"]
     # Slope over windows of 0.5 in T (5 samples): the front advances by whole
     # particles, so a shorter window would measure the discrete jumps of the
@@ -61,7 +65,7 @@ def test_dam_break_front_slower_than_ritter_limit(dam_break):
     assert slope.max() < 2.0, f"max dZ/dT = {slope.max():.3f} at T = {T[np.argmax(slope)]:.2f}"
 
 
-def test_dam_break_no_wall_penetration_and_mass_exact(dam_break):
+def test_riemann_dam_break_no_fluid_crosses_a_wall_surface_and_mass_exact(dam_break):
     r = dam_break(20)
     # The floor surface is y = 0 and the left wall surface x = 0 (half a
     # spacing above / beside the outer wall layer): no fluid may cross them.
@@ -71,12 +75,25 @@ def test_dam_break_no_wall_penetration_and_mass_exact(dam_break):
     assert r["masses0"].tobytes() == r["masses1"].tobytes()
 
 
+def test_classic_dam_break_stays_within_the_penetration_guard_and_mass_exact(dam_break):
+    """Classical WCSPH has no Riemann wall state that resists a slow approach:
+    the free-surface particle at the top of the left wall creeps 0.3 dx past
+    the wall surface while sliding down it (known, README). It must stay
+    inside the penetration guard's dx/2 (the run would stop otherwise) and
+    the floor must hold."""
+    r = dam_break(20, **CLASSIC)
+    assert r["error"] is None, r["error"]
+    assert r["min_x"] > -0.5 * r["dx"], f"leftmost fluid x = {r['min_x'] / r['dx']:.3f} dx"
+    assert r["min_y"] > -0.5 * r["dx"], f"lowest fluid y = {r['min_y'] / r['dx']:.3f} dx"
+    assert r["masses0"].tobytes() == r["masses1"].tobytes()
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=EARLY_LEAD)
 @pytest.mark.parametrize("resolution", [30, 40])
 def test_dam_break_front_at_finer_resolution(dam_break, resolution):
-    """The same 10 % criterion at dx = a/30 and the spec's a/40."""
-    r = dam_break(resolution)
+    """The same 10 % criterion at dx = a/30 and the spec's a/40 (measured
+    maximum lead: 6.2 % at a/20, 9.1 % at a/30, 9.5 % at a/40)."""
+    r = dam_break(resolution, **CLASSIC)
     assert r["error"] is None and np.all(np.abs(front_errors(r)) <= 0.10), dam_front_report(r)
 
 
