@@ -168,7 +168,7 @@ impl<const D: usize> Simulation<D> {
         // the pipeline: only what the scene switches on
         let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
         if has_walls {
-            passes.push(Box::new(WallStatePass { no_slip_velocity }));
+            passes.push(Box::new(WallStatePass { no_slip_velocity, mirror_tension: ph.surface_tension.is_some() }));
         }
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));

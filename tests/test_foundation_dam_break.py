@@ -75,17 +75,39 @@ def test_riemann_dam_break_no_fluid_crosses_a_wall_surface_and_mass_exact(dam_br
     assert r["masses0"].tobytes() == r["masses1"].tobytes()
 
 
-def test_classic_dam_break_stays_within_the_penetration_guard_and_mass_exact(dam_break):
-    """Classical WCSPH has no Riemann wall state that resists a slow approach:
-    the free-surface particle at the top of the left wall creeps 0.3 dx past
-    the wall surface while sliding down it (known, README). It must stay
-    inside the penetration guard's dx/2 (the run would stop otherwise) and
-    the floor must hold."""
+def test_classic_dam_break_no_fluid_crosses_a_wall_surface_and_mass_exact(dam_break):
+    """Classical WCSPH has no Riemann wall state that resists a slow
+    approach, so it shows whether the walls suck: before the wall pressure
+    was floored at p(rho0) (walls.rs), the free-surface particle at the top
+    of the left wall crept 0.30 dx (a/20) to 0.43 dx (a/40) past the wall
+    surface while sliding down it. With the floor it stays within 0.005 dx
+    (a/20) and 0.06 dx (a/40) of it; 0.1 dx allows for the discrete first
+    contact of the surge toe."""
     r = dam_break(20, **CLASSIC)
     assert r["error"] is None, r["error"]
-    assert r["min_x"] > -0.5 * r["dx"], f"leftmost fluid x = {r['min_x'] / r['dx']:.3f} dx"
-    assert r["min_y"] > -0.5 * r["dx"], f"lowest fluid y = {r['min_y'] / r['dx']:.3f} dx"
+    assert r["min_x"] > -0.1 * r["dx"], f"leftmost fluid x = {r['min_x'] / r['dx']:.3f} dx"
+    assert r["min_y"] > -0.1 * r["dx"], f"lowest fluid y = {r['min_y'] / r['dx']:.3f} dx"
     assert r["masses0"].tobytes() == r["masses1"].tobytes()
+
+
+def test_walls_never_pull_on_the_fluid():
+    """The Adami extrapolation is floored at the rest-state pressure: wall
+    particles beside and above the free surface (where the hydrostatic term
+    alone gives p_f - rho g dz < 0) hold p >= 0, while the floor under the
+    released column still carries the hydrostatic load rho g 2a within 5 %."""
+    import dropsph
+
+    a = DAM_A
+    sim = dropsph.Simulation(scenes.dam_break(dx=a / 20, formulation="classic"))
+    sim.step(5)
+    wall = np.asarray(sim.kinds) != 0
+    x = np.asarray(sim.positions)[wall]
+    p = np.asarray(sim.pressures)[wall]
+    assert p.min() >= 0.0, f"wall pressure {p.min():.3f} Pa at {x[np.argmin(p)]}"
+    # top wall layer under the column's middle: about rho g (2a + dx/2)
+    under = (np.abs(x[:, 0] - 0.5 * a) < 0.3 * a) & (x[:, 1] < 0) & (x[:, 1] > -a / 20)
+    expect = 1000.0 * 9.81 * (2 * a + 0.5 * a / 20)
+    assert abs(p[under].mean() / expect - 1) < 0.05, (p[under].mean(), expect)
 
 
 @pytest.mark.slow

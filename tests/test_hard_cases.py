@@ -59,40 +59,62 @@ def test_fast_impacts_to_t3_long(case):
 
 
 def _peer_dam_break(dx, physics):
-    # PySPH's stock case: 1 m x 2 m column in a 4 m tank, h = 1.3 dx
-    return scenes.dam_break(column_width=1.0, column_height=2.0, tank_length=4.0, dx=dx,
+    # PySPH's stock case: 1 m x 2 m column in a 4 m tank, its Wendland C2
+    # kernel with h = 1.3 dx
+    return scenes.dam_break(column_width=1.0, column_height=2.0, tank_length=4.0, dx=dx, kernel="wendland",
                             physics=physics.replace(sound_speed=10 * math.sqrt(2 * 9.81 * 2.0)))
+
+
+def _peer_physics(preset, **extra):
+    # "default": the dam-break builder's own physics (Riemann-SPH with the
+    # limiter, artificial pressure 0.2); "classic": the preset, with the same
+    # artificial pressure
+    if preset == "default":
+        return Physics(formulation="riemann", tensile_correction=0.2, **extra)
+    return Physics.preset("classic", tensile_correction=0.2, **extra)
+
+
+def _assert_peer_case_held(sim, dt0):
+    assert sim.time >= 1.0 and _finite(sim)
+    fl = sim.fluid()
+    x = np.asarray(sim.positions)[fl]
+    dx = sim.scene.dx
+    # no leak: every fluid particle inside the tank's wall surfaces (x = 0,
+    # x = 4 m, y = 0) to within the penetration guard's dx/2
+    assert x[:, 1].min() > -0.5 * dx and x[:, 0].min() > -0.5 * dx, (x[:, 0].min() / dx, x[:, 1].min() / dx)
+    assert x[:, 0].max() < 4.0 + 0.5 * dx, (x[:, 0].max() - 4.0) / dx
+    assert sim.dt > 0.1 * dt0  # no collapse of the time step (PySPH's fell a hundredfold)
 
 
 @pytest.mark.parametrize("preset", ["default", "classic"])
 def test_peer_failure_case_runs_to_one_second(preset):
     # PySPH 1.0b2 blows up near t = 0.49 s at dx = 0.0125 (issue 7); coarse
-    # version here, the full resolution under the slow marker
-    # "default": the dam-break builder's own physics; "classic": the preset
-    phys = Physics(formulation="riemann", tensile_correction=0.2) if preset == "default" else Physics.preset(
-        "classic", tensile_correction=0.2)
-    sim = Simulation(_peer_dam_break(0.05, phys))
+    # version (dx = 0.05 m, 800 fluid particles) here, the full resolution
+    # under the slow marker
+    sim = Simulation(_peer_dam_break(0.05, _peer_physics(preset)))
     dt0 = sim.dt
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dropsph.StabilityWarning)
         sim.run(1.0)
-    assert sim.time >= 1.0 and _finite(sim)
-    fl = sim.fluid()
-    x = np.asarray(sim.positions)[fl]
-    assert x[:, 1].min() > -0.5 * sim.scene.dx and x[:, 0].min() > -0.5 * sim.scene.dx
-    assert x[:, 0].max() < 4.0 + 0.5 * sim.scene.dx
-    assert sim.dt > 0.1 * dt0  # no collapse of the time step
+    _assert_peer_case_held(sim, dt0)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("preset", ["default", "classic"])
-@pytest.mark.xfail(strict=False, reason='measured 2026-12-15 (README): default physics clumps at step 5492; classic penetrates the wall near t = 1.0 s')
 def test_peer_failure_case_full_resolution(preset):
-    phys = Physics(formulation="riemann", tensile_correction=0.2) if preset == "default" else Physics.preset(
-        "classic", tensile_correction=0.2)
-    sim = Simulation(_peer_dam_break(0.0125, phys))
-    sim.run(1.0)
-    assert _finite(sim)
+    """PySPH's resolution dx = 0.0125 m (12 800 fluid particles, about 17 000
+    steps to 1 s). This violent case needs particle shifting (A = 2) on top
+    of the artificial pressure, for both formulations: without it the
+    free-surface particles at the top of the column (Riemann, step ~4800) or
+    in the run-up on the right wall (classic, step ~13 000) pair up closer
+    than 0.1 dx and the clumping guard stops the run by name (measured
+    2026-12-15, README)."""
+    sim = Simulation(_peer_dam_break(0.0125, _peer_physics(preset, shifting=2.0)))
+    dt0 = sim.dt
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dropsph.StabilityWarning)
+        sim.run(1.0)
+    _assert_peer_case_held(sim, dt0)
 
 
 def test_isolated_particle_flies_ballistically():
