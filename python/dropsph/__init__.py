@@ -13,6 +13,7 @@ from .scene import Physics, Scene
 from .simulation import CheckpointError, Simulation, StabilityWarning
 from . import scenes  # noqa: E402
 from . import analysis  # noqa: E402
+from . import io  # noqa: E402
 from .sweep import sweep  # noqa: E402
 
 __all__ = [
@@ -28,6 +29,7 @@ __all__ = [
     "get_num_threads",
     "scenes",
     "analysis",
+    "io",
     "sweep",
     "__version__",
 ]

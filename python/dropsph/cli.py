@@ -108,6 +108,10 @@ def _configure_impact(p: argparse.ArgumentParser) -> None:
     p.add_argument("--paper", action="store_true",
                    help="paper-faithful solver: full acoustic Riemann solver (no limiter), Monaghan alpha 0.02")
     p.add_argument("--no-progress", action="store_true", dest="no_progress", help="no progress bar")
+    p.add_argument("--vtk", action="store_true",
+                   help="write ParaView frames of every run into OUT/vtk/we<We>/ (particles.pvd + .vtu files)")
+    p.add_argument("--vtk-dt", type=float, default=0.05, dest="vtk_dt",
+                   help="interval of the ParaView frames in t* (default 0.05)")
 
 
 def _run_impact(args: argparse.Namespace) -> int:
@@ -126,7 +130,9 @@ def _run_impact(args: argparse.Namespace) -> int:
         try:
             r = run_impact(we, dim=args.dim, resolution=args.resolution, t_end_star=args.t_end,
                            progress=not args.no_progress, physics=physics, sample_dt_star=args.sample_dt,
-                           probe_dt=args.probe_dt, on_error="stop", **overrides)
+                           probe_dt=args.probe_dt, on_error="stop",
+                           vtk=os.path.join(args.out, "vtk", f"we{we:g}") if args.vtk else None,
+                           vtk_dt_star=args.vtk_dt, **overrides)
         except (RuntimeError, ValueError) as exc:  # a bad scene, or a failure before any step
             print(f"We {we:g}: FAILED: {type(exc).__name__}: {exc}", file=sys.stderr)
             failures[f"{we:g}"] = f"{type(exc).__name__}: {exc}"

@@ -336,6 +336,8 @@ def run_impact(
     probe_dt: float = 1e-6,
     snapshot_t_star: Optional[Sequence[float]] = None,
     on_error: str = "raise",
+    vtk: Optional[str] = None,
+    vtk_dt_star: float = 0.1,
     **scene_kwargs: Any,
 ) -> ImpactResult:
     """Run one drop impact (PHYSICS.md 10) and record its outputs.
@@ -370,6 +372,13 @@ def run_impact(
         What a stability guard or divergence error during the run does:
         propagate, or stop the run there and return the result so far with
         :attr:`ImpactResult.error` set (the main job's choice).
+    vtk : str, optional
+        If given, a folder: ParaView frames of all particles are written
+        there (:class:`dropsph.io.VTKSeries`, ``particles.pvd`` plus one
+        ``.vtu`` per frame), at the start and every ``vtk_dt_star`` from
+        contact (t* = 0) to the end.
+    vtk_dt_star : float
+        Interval of the ParaView frames, in t*.
     **scene_kwargs
         Passed to :func:`dropsph.scenes.drop_impact` (diameter,
         surface_tension, contact_angle, relax, sound_speed, ...).
@@ -386,6 +395,8 @@ def run_impact(
         raise ValueError(f"probe_dt: must be positive, got {probe_dt}")
     if on_error not in ("raise", "stop"):
         raise ValueError(f"on_error: must be 'raise' or 'stop', got {on_error!r}")
+    if vtk is not None and not (vtk_dt_star > 0 and math.isfinite(vtk_dt_star)):
+        raise ValueError(f"vtk_dt_star: must be a positive number, got {vtk_dt_star}")
     applied: Dict[str, Any] = {}
     if physics is None:
         base = scenes.drop_impact(dim=dim, resolution=8, relax=False).physics
@@ -412,6 +423,23 @@ def run_impact(
     if snapshot_t_star is None and len(snaps) < 3:
         snaps = list(np.linspace(0.0, t_end_star, 4))
     rec = _Recorder(sim, probe_dt, sample_dt_star, t_end_star, snaps)
+    series = None
+    next_frame = 0.0
+    if vtk is not None:
+        from .io import VTKSeries
+
+        series = VTKSeries(vtk)
+        series.write(sim)  # the start (relaxed drop above the wall)
+
+    def frame() -> None:
+        nonlocal next_frame
+        if series is None:
+            return
+        ts = rec.t_star_now()
+        if ts >= next_frame - 1e-12 and next_frame <= t_end_star + 1e-9:
+            series.write(sim)
+            while next_frame <= ts + 1e-12:
+                next_frame += vtk_dt_star
 
     bar = None
     if progress:
@@ -439,6 +467,7 @@ def run_impact(
                         error = f"{type(exc).__name__} at t* = {rec.t_star_now():.3f}: {exc}"
                         break
                     rec.after_step()
+                    frame()
                     if len(caught) > 100:
                         rec.take_warnings(caught)
                     if bar is not None:

@@ -299,6 +299,34 @@ class Simulation:
         """``{name: (times in s, values)}`` recorded so far."""
         return {k: (np.asarray(p["t"]), np.asarray(p["v"])) for k, p in self._probes.items()}
 
+    # ------------------------------------------------------------------ output
+    def write_vtk(self, path: "os.PathLike[str] | str", binary: bool = True) -> str:
+        """Write the current particles to a VTK unstructured grid for ParaView.
+
+        A thin wrapper of :func:`dropsph.io.write_vtk`: positions (m) as
+        points, one vertex cell per particle, and point data ``velocity``
+        (m/s), ``pressure`` (Pa), ``density`` (kg/m^3), ``mass`` (kg, kg/m
+        in 2D), ``kind`` (0 fluid, 1 wall), ``id`` and, with
+        ``Physics(energy=True)``, ``energy`` (J/kg). For a time series use
+        :class:`dropsph.io.VTKSeries`.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            ``.vtu`` (XML) or ``.vtk`` (legacy) file in an existing folder;
+            replaced atomically.
+        binary : bool
+            Binary (exact) or ASCII data.
+
+        Returns
+        -------
+        str
+            The absolute path written.
+        """
+        from .io import write_vtk
+
+        return write_vtk(self, path, binary=binary)
+
     # ------------------------------------------------------------ checkpoints
     def save(self, path: "os.PathLike[str] | str") -> None:
         """Write the full state (scene, physics, particles, time, steps, dt,
