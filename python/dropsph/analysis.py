@@ -17,7 +17,23 @@ _ALPHA = {("cubic", 2): 10 / (7 * math.pi), ("cubic", 3): 1 / math.pi,
 
 
 def kernel_w(r: np.ndarray, h: float, dim: int, kernel: str = "cubic") -> np.ndarray:
-    """W(r) of the scene's kernel (support 2h)."""
+    """W(r) of the scene's kernel (support 2h), in 1/m^dim.
+
+    Parameters
+    ----------
+    r : array_like
+        Distances in m.
+    h : float
+        Smoothing length in m.
+    dim : int
+        2 or 3.
+    kernel : {"cubic", "wendland"}
+        Cubic B-spline or Wendland C2.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     q = np.asarray(r, dtype=float) / h
     a = _ALPHA[(kernel, dim)] / h**dim
     if kernel == "cubic":
@@ -37,8 +53,33 @@ def interpolate_arrays(positions: np.ndarray, values: np.ndarray, volumes: np.nd
     """Shepard interpolation of ``values`` at ``point`` from plain arrays
     (PHYSICS.md 10.3); see :func:`interpolate` for the rules.
 
-    ``positions`` (N, dim), ``values``, ``volumes`` = m/rho and ``kinds``
-    (0 fluid, 1 wall) of all particles; ``h`` the smoothing length.
+    Parameters
+    ----------
+    positions : array (N, dim)
+        Positions of all particles in m.
+    values : array (N,)
+        The quantity to interpolate (any unit).
+    volumes : array (N,)
+        Particle volumes m/rho in m^dim.
+    kinds : array (N,)
+        0 fluid, 1 wall.
+    point : sequence of float
+        Sampling position in m.
+    h : float
+        Smoothing length in m.
+    dim : int
+        2 or 3.
+    kernel : {"cubic", "wendland"}
+        Kernel of the scene.
+    particles : {"fluid", "wall", "all"}
+        The particle set used.
+    min_support : float
+        NaN when the fluid Shepard sum is below this.
+
+    Returns
+    -------
+    float
+        The interpolated value, or NaN.
     """
     x = np.asarray(positions, dtype=float)
     kinds = np.asarray(kinds)
@@ -188,7 +229,18 @@ RIOBOO_WINDOW = (0.05, 0.3)
 
 
 def rioboo(t_star: np.ndarray) -> np.ndarray:
-    """Rioboo et al. 2002 kinematic spreading law D* = 2.8 t*^0.5."""
+    """Rioboo et al. 2002 kinematic spreading law D* = 2.8 t*^0.5.
+
+    Parameters
+    ----------
+    t_star : array_like
+        Dimensionless time from contact, (t - t_imp) U / D.
+
+    Returns
+    -------
+    numpy.ndarray
+        D*.
+    """
     return 2.8 * np.sqrt(np.asarray(t_star, dtype=float))
 
 
@@ -197,8 +249,19 @@ def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
     """Relative deviation D*/(2.8 sqrt(t*)) - 1 over ``window`` of t*
     (PHYSICS.md 10.4 acceptance: |.| <= 15% on [0.05, 0.3]).
 
-    Returns ``max_abs``, ``mean`` (signed), ``rms`` and the number of
-    samples ``n``; NaNs when no sample lies in the window."""
+    Parameters
+    ----------
+    t_star, d_star : array_like
+        The spread-factor time series (dimensionless).
+    window : (float, float)
+        The t* interval compared.
+
+    Returns
+    -------
+    dict
+        ``max_abs``, ``mean`` (signed), ``rms`` and the number of samples
+        ``n``; NaNs when no sample lies in the window.
+    """
     t = np.asarray(t_star, dtype=float)
     d = np.asarray(d_star, dtype=float)
     sel = (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12) & np.isfinite(d) & (t > 0)
@@ -210,7 +273,20 @@ def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
 
 
 def weber_numbers(we: float, oh: float = 0.001808) -> Dict[str, float]:
-    """Re = sqrt(We)/Oh for the paper's water drop (Oh = 0.001808, PHYSICS.md 10.1)."""
+    """Re = sqrt(We)/Oh for the paper's water drop (PHYSICS.md 10.1).
+
+    Parameters
+    ----------
+    we : float
+        Weber number rho U^2 D / sigma.
+    oh : float
+        Ohnesorge number mu / sqrt(sigma rho D) (the paper's 0.001808).
+
+    Returns
+    -------
+    dict
+        ``we`` and ``re``.
+    """
     return dict(we=float(we), re=math.sqrt(we) / oh)
 
 
@@ -222,7 +298,20 @@ def beta_max_correlations(we: float, re: Optional[float] = None, contact_angle: 
     - Laan et al. 2014: Re^(1/5) P^(1/2) / (1.24 + P^(1/2)), P = We Re^(-2/5);
     - Pasandideh-Fard et al. 1996: sqrt((We + 12) / (3 (1 - cos theta) + 4 We / sqrt(Re))).
 
-    ``re`` defaults to sqrt(We)/Oh with the paper's Oh = 0.001808.
+    Parameters
+    ----------
+    we : float
+        Weber number.
+    re : float, optional
+        Reynolds number; defaults to sqrt(We)/Oh with the paper's
+        Oh = 0.001808.
+    contact_angle : float
+        Equilibrium contact angle theta in degrees (Pasandideh-Fard only).
+
+    Returns
+    -------
+    dict
+        ``clanet``, ``laan``, ``pasandideh_fard`` (dimensionless beta_max).
     """
     re = weber_numbers(we)["re"] if re is None else float(re)
     p = we * re ** (-0.4)
@@ -235,8 +324,21 @@ def beta_max_correlations(we: float, re: Optional[float] = None, contact_angle: 
 
 
 def hydrostatic_error(sim: Any) -> Dict[str, float]:
-    """L2 pressure error against rho0 g (H - y) for fluid deeper than 2h and
-    more than 2h above the wall (PHYSICS.md 11.1), the noise, the peak speed."""
+    """Accuracy of a still-water tank (PHYSICS.md 11.1).
+
+    Parameters
+    ----------
+    sim : Simulation
+        A :func:`dropsph.scenes.hydrostatic_tank` run.
+
+    Returns
+    -------
+    dict
+        ``l2``: relative L2 error of the pressure against rho0 g (H - y) for
+        fluid more than 2h below the surface and above the wall; ``noise``:
+        std of the error over rho0 g H; ``max_speed`` in m/s; ``below_wall``:
+        fluid particles below the wall surface.
+    """
     meta = sim.scene.meta
     H, g = meta["depth"], meta["gravity"]
     rho0 = sim.scene.rest_density
@@ -257,13 +359,29 @@ def hydrostatic_error(sim: Any) -> Dict[str, float]:
 
 
 def front_position(sim: Any) -> float:
-    """Dam-break surge front: largest x of the fluid plus dx/2, in m."""
+    """Dam-break surge front: largest x of the fluid plus dx/2, in m.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A :func:`dropsph.scenes.dam_break` run.
+    """
     fl = np.asarray(sim.kinds) == 0
     return float(np.asarray(sim.positions)[fl][:, 0].max() + 0.5 * sim.scene.dx)
 
 
 def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, radius: Optional[float] = None) -> float:
-    """Mean fluid pressure within R/2 of the drop centre (PHYSICS.md 7.4)."""
+    """Mean fluid pressure (Pa) within R/2 of the drop centre (PHYSICS.md 7.4).
+
+    Parameters
+    ----------
+    sim : Simulation
+        A drop scene.
+    centre : sequence of float, optional
+        Centre in m (default: the fluid's centre of mass).
+    radius : float, optional
+        Drop radius R in m (default ``meta["radius"]``).
+    """
     fl = np.asarray(sim.kinds) == 0
     x = np.asarray(sim.positions)[fl]
     p = np.asarray(sim.pressures)[fl]
@@ -274,14 +392,26 @@ def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, r
 
 
 def extents(sim: Any) -> np.ndarray:
-    """Fluid extent (max - min + dx) along each axis, in m."""
+    """Fluid extent (max - min + dx) along each axis, in m.
+
+    Parameters
+    ----------
+    sim : Simulation
+        Any simulation.
+    """
     fl = np.asarray(sim.kinds) == 0
     x = np.asarray(sim.positions)[fl]
     return x.max(axis=0) - x.min(axis=0) + sim.scene.dx
 
 
 def profile_table(sim: Any) -> str:
-    """Per-pass profile as a Markdown table: pass, calls, seconds, share."""
+    """Per-pass profile as a Markdown table: pass, calls, seconds, share.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The simulation whose :meth:`Simulation.timings` are shown.
+    """
     t = sim.timings()
     total = sum(s for s, _ in t.values()) or 1.0
     rows = ["| pass | calls | seconds | share |", "|---|---:|---:|---:|"]

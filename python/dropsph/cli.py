@@ -35,6 +35,19 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 @dataclass
 class Command:
+    """A registered sub-command of ``python -m dropsph``.
+
+    Parameters
+    ----------
+    name : str
+        The sub-command word.
+    help : str
+        One-line help.
+    configure : callable
+        ``configure(parser)`` adds its arguments.
+    run : callable
+        ``run(args) -> int`` does the work and returns the exit code.
+    """
     name: str
     help: str
     configure: Callable[[argparse.ArgumentParser], None]
@@ -46,11 +59,24 @@ COMMANDS: Dict[str, Command] = {}
 
 def register(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None],
              run: Callable[[argparse.Namespace], int]) -> None:
-    """Add a sub-command (see the module docstring)."""
+    """Add a sub-command (see the module docstring).
+
+    Parameters
+    ----------
+    name : str
+        The sub-command word.
+    help : str
+        One-line help shown by ``--help``.
+    configure : callable
+        ``configure(parser)`` adds the command's arguments.
+    run : callable
+        ``run(args) -> int`` does the work and returns the exit code.
+    """
     COMMANDS[name] = Command(name, help, configure, run)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argparse parser with one sub-parser per registered command."""
     parser = argparse.ArgumentParser(
         prog="python -m dropsph",
         description="dropsph: Riemann-SPH with IIF surface tension for drop impact on walls.",
@@ -69,8 +95,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Parse ``argv`` (default ``sys.argv[1:]``) and run the chosen command;
-    returns its exit code."""
+    """Parse the arguments and run the chosen command.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The command's exit code (2 without a command).
+    """
     parser = build_parser()
     args = parser.parse_args(None if argv is None else list(argv))
     if getattr(args, "_run", None) is None:
@@ -149,7 +185,21 @@ def _run_impact(args: argparse.Namespace) -> int:
 
 
 def parse_overrides(items: Sequence[str]) -> Dict[str, Any]:
-    """``["a=1", "b=true", "c=wendland", "g=0,0"]`` -> ``{"a": 1.0, "b": True, "c": "wendland", "g": (0.0, 0.0)}``."""
+    """Parse ``--set OPTION=VALUE`` items.
+
+    ``["a=1", "b=true", "c=wendland", "g=0,0"]`` ->
+    ``{"a": 1.0, "b": True, "c": "wendland", "g": (0.0, 0.0)}``.
+
+    Parameters
+    ----------
+    items : sequence of str
+        ``OPTION=VALUE`` strings; values become bool, None, float, tuple of
+        float or str (``shepard_every`` and ``resolution`` int).
+
+    Returns
+    -------
+    dict
+    """
     out: Dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
@@ -203,7 +253,15 @@ def write_csv(results: Sequence[Any], path: str) -> None:
     """Time series of every run (one row per monitor sample, about every
     ``probe_dt``): pressures P1, P2, P3, P1L in Pa, with and without p_ref,
     and the spread factor at the same instant. Empty cells are NaN
-    (no fluid support at the monitor)."""
+    (no fluid support at the monitor).
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs.
+    path : str
+        Output CSV file.
+    """
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(CSV_COLUMNS)
@@ -222,6 +280,22 @@ def write_csv(results: Sequence[Any], path: str) -> None:
 
 
 def write_json(results: Sequence[Any], path: str, failures: Optional[Dict[str, str]] = None) -> Dict[str, Any]:
+    """Write the main job's summary ``results.json``.
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs; each becomes ``cases[<We>]`` (:meth:`ImpactResult.summary`).
+    path : str
+        Output file.
+    failures : dict, optional
+        ``{We: error message}`` of runs that failed or stopped.
+
+    Returns
+    -------
+    dict
+        The document written (NaN as null).
+    """
     from . import __version__
 
     doc = dict(
@@ -238,7 +312,25 @@ def write_json(results: Sequence[Any], path: str, failures: Optional[Dict[str, s
 
 
 def write_outputs(results: Sequence[Any], out: str, failures: Optional[Dict[str, str]] = None) -> List[str]:
-    """Write the main job's files into ``out``; returns their paths."""
+    """Write the main job's files into ``out``.
+
+    ``spread_factor.png``, ``pressure_probes.png``, ``snapshots.png``,
+    ``results.csv`` and ``results.json``.
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs.
+    out : str
+        Output folder (created).
+    failures : dict, optional
+        ``{We: error message}``, recorded in ``results.json``.
+
+    Returns
+    -------
+    list of str
+        The paths written.
+    """
     from . import plotting
 
     os.makedirs(out, exist_ok=True)
@@ -253,7 +345,18 @@ def write_outputs(results: Sequence[Any], out: str, failures: Optional[Dict[str,
 
 
 def summary_table(results: Sequence[Any]) -> str:
-    """A short plain-text table of the runs."""
+    """A short plain-text table of the runs (We, size, cost, beta_max,
+    Rioboo deviation, peak pressures in kPa).
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs.
+
+    Returns
+    -------
+    str
+    """
     head = ("We", "dim", "D/dx", "particles", "t* reached", "steps", "wall s", "beta_max", "Rioboo dev",
             "P1 kPa", "P2 kPa", "P3 kPa", "rho c0 U kPa")
     rows = [head]

@@ -62,7 +62,45 @@ IMPACT_OVERRIDES: Dict[str, Any] = dict(tensile_correction=0.2)
 @dataclass
 class ImpactResult:
     """Everything one impact run produced (SI units unless the name says
-    otherwise). Arrays are numpy; :meth:`summary` is JSON-ready."""
+    otherwise). Arrays are numpy; :meth:`summary` is JSON-ready. Built by
+    :func:`run_impact`.
+
+    Parameters
+    ----------
+    we, dim, resolution : float, int, int
+        Weber number, dimension and D/dx.
+    dx, diameter : float
+        Particle spacing and drop diameter D in m.
+    speed : float
+        Impact speed U in m/s.
+    time_scale, impact_time : float
+        D/U and the contact time t_imp, in s.
+    sound_speed, density, p_ref : float
+        c0 (m/s), rho0 (kg/m^3) and the relaxed drop's interior pressure (Pa).
+    n_fluid, n_wall : int
+        Particle counts.
+    t_end_star, reynolds : float
+        Requested end of the run in t*, and Re.
+    t_star, spread : ndarray, dict of ndarray
+        Spread-factor samples: t* and D* per contact band (1.0, 1.5, 2.0 dx).
+    probe_time, pressures, probe_spread : ndarray, dict, ndarray
+        Monitor samples: absolute time (s), P1/P2/P3/P1L (Pa), D* at each.
+    snapshots : list of dict
+        ``t_star``, fluid ``positions`` (m) and ``pressures`` (Pa).
+    wall_positions : ndarray
+        Wall particles in m.
+    steps, run_time, setup_time : int, float, float
+        Steps taken, stepping and setup wall time in s.
+    min_height_dx : float
+        Lowest fluid height above the wall surface, in dx.
+    penetration_samples, nonfinite_samples : int
+        Monitor samples with fluid > dx/2 below the wall, or non-finite values.
+    diagnostics, physics, physics_overrides, warnings, timings : dict
+        Core diagnostics, the physics options, those :func:`run_impact` set,
+        stability warnings by kind, per-pass timings.
+    error : str or None
+        None if the run reached ``t_end_star``, else the error that stopped it.
+    """
 
     we: float
     dim: int
@@ -108,6 +146,7 @@ class ImpactResult:
     # ---------------------------------------------------------------- derived
     @property
     def n_particles(self) -> int:
+        """Fluid plus wall particles."""
         return self.n_fluid + self.n_wall
 
     @property
@@ -122,21 +161,46 @@ class ImpactResult:
 
     @property
     def probe_t_star(self) -> np.ndarray:
+        """Probe times in t* = (t - t_imp) U / D."""
         return (self.probe_time - self.impact_time) / self.time_scale
 
     def spread_at(self, t_star: float) -> float:
-        """D* (band 1.5 dx) linearly interpolated at ``t_star``; NaN outside the run."""
+        """D* (band 1.5 dx) linearly interpolated at ``t_star``.
+
+        Parameters
+        ----------
+        t_star : float
+            Dimensionless time from contact, (t - t_imp) U / D.
+
+        Returns
+        -------
+        float
+            NaN outside the recorded run.
+        """
         t, d = self.t_star, self.d_star
         if len(t) == 0 or t_star < t[0] - 1e-12 or t_star > t[-1] + 1e-12:
             return math.nan
         return float(np.interp(t_star, t, d))
 
     def beta_max(self) -> float:
+        """Maximum spread factor beta_max = max D* over the run (NaN if empty)."""
         d = self.d_star
         return float(np.max(d)) if len(d) else math.nan
 
     def peak(self, name: str) -> Dict[str, float]:
-        """Largest value of probe ``name`` (Pa) and its time in ms from contact."""
+        """Largest value of a probe and when it occurred.
+
+        Parameters
+        ----------
+        name : {"p1", "p2", "p3", "p1L"}
+            The monitor.
+
+        Returns
+        -------
+        dict
+            ``value`` in Pa and ``t_ms``, ms from contact (NaN when the probe has
+            no finite sample).
+        """
         v = self.pressures[name]
         ok = np.isfinite(v)
         if not np.any(ok):

@@ -38,7 +38,19 @@ def _label(r: Any) -> str:
 def plot_spread_factor(results: Sequence[Any], path: Optional[str] = None) -> Figure:
     """D*(t*) of each run against Rioboo's 2.8 t*^0.5 (paper Fig. 7): linear
     axes over the whole run, and log-log axes for the early kinematic phase
-    with the comparison window shaded."""
+    with the comparison window shaded.
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs.
+    path : str, optional
+        Save the figure there (PNG); None only returns it.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure(11, 4.2)
     ax_lin, ax_log = fig.subplots(1, 2)
     t_max = max((float(r.t_star[-1]) for r in results if len(r.t_star)), default=1.0)
@@ -78,8 +90,24 @@ def plot_pressure_probes(results: Sequence[Any], path: Optional[str] = None, zoo
     """Monitor pressures P1 (drop centre; the Lagrangian P1L dotted), P2
     (contact point) and P3 (wall below it) against time in ms from contact
     (paper Fig. 6), one row per run: the whole run on the left, the first
-    ``zoom_ms`` (the acoustic phase) on the right. ``relative`` subtracts
-    p_ref. Gaps are NaN samples (no fluid at the monitor)."""
+    ``zoom_ms`` (the acoustic phase) on the right. Gaps are NaN samples (no
+    fluid at the monitor).
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs.
+    path : str, optional
+        Save the figure there (PNG); None only returns it.
+    zoom_ms : float
+        Length of the zoomed window in ms from contact.
+    relative : bool
+        Subtract p_ref (the relaxed drop's interior pressure, Pa).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     n = max(len(results), 1)
     fig = _figure(12, 2.6 * n + 0.6)
     axes = fig.subplots(n, 2, squeeze=False, width_ratios=[2, 1])
@@ -116,7 +144,21 @@ def plot_snapshots(results: Sequence[Any], path: Optional[str] = None, max_rows:
     """Fluid particles coloured by pressure at several t* (paper Fig. 5): one
     column per run, one row per t*, each row scaled to the drop's extent at
     that time; the wall particles in grey. 3D runs show the slice |y| < 2 dx
-    (x-z plane). Axes in units of D."""
+    (x-z plane). Axes in units of D.
+
+    Parameters
+    ----------
+    results : sequence of ImpactResult
+        The runs (their recorded snapshots).
+    path : str, optional
+        Save the figure there (PNG); None only returns it.
+    max_rows : int
+        At most this many snapshot times.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     import matplotlib.cm as cm
     from matplotlib.colors import Normalize
 
@@ -179,7 +221,25 @@ def plot_snapshots(results: Sequence[Any], path: Optional[str] = None, max_rows:
 def plot_beta_max(we: Sequence[float], beta_max: Sequence[float], path: Optional[str] = None,
                   label: str = "SPH", dim: int = 2) -> Figure:
     """beta_max against We with the 3D correlations of PHYSICS.md 10.1
-    (Clanet 0.9 We^0.25, Laan et al. 2014, Pasandideh-Fard, theta = 90 deg)."""
+    (Clanet 0.9 We^0.25, Laan et al. 2014, Pasandideh-Fard, theta = 90 deg).
+
+    Parameters
+    ----------
+    we : sequence of float
+        Weber numbers.
+    beta_max : sequence of float
+        Maximum spread factors (dimensionless).
+    path : str, optional
+        Save the figure there (PNG); None only returns it.
+    label : str
+        Legend label of the points.
+    dim : int
+        2 or 3 (shown in the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     fig = _figure(6, 4.2)
     ax = fig.subplots()
     w = np.geomspace(max(min(we) * 0.8, 1.0), max(we) * 1.25, 100)

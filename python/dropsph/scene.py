@@ -185,6 +185,22 @@ class Physics:
           paper gives no alpha), otherwise as ``"default"``.
         * ``"classic"``: classical WCSPH with Monaghan alpha = 0.1 (as PySPH), no
           corrections.
+
+        Parameters
+        ----------
+        name : {"default", "paper", "classic"}
+            The preset.
+        **options
+            Options of :class:`Physics` that replace the preset's values.
+
+        Returns
+        -------
+        Physics
+
+        Raises
+        ------
+        SceneError
+            Unknown preset or option.
         """
         presets: Dict[str, Dict[str, Any]] = {
             "default": dict(formulation="riemann", riemann_limiter=True, viscosity=1e-3, xsph=0.3,
@@ -198,17 +214,43 @@ class Physics:
         return cls(**{**presets[name], **options})
 
     def replace(self, **options: Any) -> "Physics":
-        """A copy with some options changed."""
+        """A copy with some options changed.
+
+        Parameters
+        ----------
+        **options
+            Options of :class:`Physics` (validated as in the constructor).
+
+        Returns
+        -------
+        Physics
+            The copy; ``self`` is unchanged.
+        """
         new = Physics(**self.to_dict())
         for k, v in options.items():
             new._set(k, v)
         return new
 
     def to_dict(self) -> Dict[str, Any]:
+        """All options as a plain dict ``{name: value}`` (JSON-ready; the
+        inverse of ``Physics(**d)``).
+        """
         return {k: getattr(self, k) for k in PHYSICS_DEFAULTS}
 
     def resolved(self, dim: int) -> Dict[str, Any]:
-        """The options as the core receives them (defaults filled in)."""
+        """The options as the core receives them (defaults filled in).
+
+        Parameters
+        ----------
+        dim : int
+            2 or 3: standard gravity (9.81 m/s^2 along -y or -z) is filled in
+            when ``gravity`` is None, and the artificial viscosity from the
+            formulation.
+
+        Returns
+        -------
+        dict
+        """
         d = self.to_dict()
         if d["gravity"] is None:
             d["gravity"] = (0.0, -STANDARD_GRAVITY) if dim == 2 else (0.0, 0.0, -STANDARD_GRAVITY)
@@ -378,10 +420,12 @@ class Scene:
 
     @property
     def n_fluid(self) -> int:
+        """Number of fluid particles."""
         return len(self.fluid_positions)
 
     @property
     def n_wall(self) -> int:
+        """Number of wall (dummy) particles."""
         return len(self.wall_positions)
 
     def engine_arguments(self) -> Dict[str, Any]:

@@ -31,20 +31,62 @@ def _check_dim(dim: int) -> None:
 
 
 def lattice_block(lo, hi, dx: float) -> np.ndarray:
-    """Particles at cell centres of the dx lattice filling the box [lo, hi]."""
+    """Particles at cell centres of the dx lattice filling the box [lo, hi].
+
+    Parameters
+    ----------
+    lo, hi : sequence of float
+        Opposite corners of the box in m (2 or 3 coordinates).
+    dx : float
+        Particle spacing in m.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, dim)
+        Positions in m.
+    """
     axes = [np.arange(a + 0.5 * dx, b - 0.25 * dx, dx) for a, b in zip(lo, hi)]
     grids = np.meshgrid(*axes, indexing="ij")
     return np.stack([g.ravel() for g in grids], axis=1)
 
 
 def wall_layers(smoothing_ratio: float) -> int:
-    """Layers needed by the kernel support: ceil(2h/dx)."""
+    """Wall layers needed by the kernel support: ceil(2h/dx).
+
+    Parameters
+    ----------
+    smoothing_ratio : float
+        h / dx.
+
+    Returns
+    -------
+    int
+    """
     return int(math.ceil(2 * smoothing_ratio - 1e-9))
 
 
 def tank_walls(dim: int, inner_lo, inner_hi, dx: float, layers: int, sides: bool = True) -> np.ndarray:
     """Dummy particles of an open-top box: floor below inner_lo[up] and, if
-    ``sides``, side walls outside the horizontal extent. ``up`` is the last axis."""
+    ``sides``, side walls outside the horizontal extent. ``up`` is the last axis.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    inner_lo, inner_hi : sequence of float
+        Corners of the fluid region the walls enclose, in m.
+    dx : float
+        Particle spacing in m.
+    layers : int
+        Wall thickness in particle layers (at least :func:`wall_layers`).
+    sides : bool
+        Add side walls (False: floor only).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, dim)
+        Wall positions in m.
+    """
     t = layers * dx
     lo = np.array(inner_lo, dtype=float)
     hi = np.array(inner_hi, dtype=float)
@@ -201,7 +243,29 @@ def taylor_green(
     """Periodic decaying vortex array, L = 1, U = 1, rho0 = 1, c0 = 10
     (PHYSICS.md 11.4). In 3D the 2D field is extruded along z with
     periodic x and y and a thin slab in z bounded by nothing (2D is the
-    validated case)."""
+    validated case).
+
+    Parameters
+    ----------
+    dim : int
+        2 (validated) or 3.
+    dx : float
+        Particle spacing (units of L = 1 m).
+    reynolds : float
+        Re = U L / nu; sets the viscosity.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     if dim != 2:
         raise SceneError("dim: the Taylor-Green vortex is provided in 2D")
     _check_positive(dx=dx, reynolds=reynolds)
@@ -242,7 +306,35 @@ def water_hammer(
     **overrides: Any,
 ) -> Scene:
     """A slab of height L_c, periodic in x, moving at ``speed`` onto the wall
-    (PHYSICS.md 11.7). Theory: wall pressure rho0 c0 U for t < 2 L_c / c0."""
+    (PHYSICS.md 11.7). Theory: wall pressure rho0 c0 U for t < 2 L_c / c0.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    dx : float
+        Particle spacing in m.
+    speed : float
+        Impact speed U in m/s.
+    height : float
+        Slab height L_c in m.
+    width : float, optional
+        Periodic width in m (default a few kernel supports).
+    sound_speed : float
+        c0 in m/s.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     _check_dim(dim)
     _check_positive(dx=dx, speed=speed, height=height, sound_speed=sound_speed)
     width = 8 * smoothing_ratio * dx if width is None else width
@@ -268,7 +360,22 @@ def water_hammer(
 # ------------------------------------------------------------------- drops
 def drop_particles(dim: int, radius: float, dx: float) -> np.ndarray:
     """Concentric rings (2D) or shells (3D) of spacing dx (PHYSICS.md 10.2),
-    centred at the origin."""
+    centred at the origin.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    radius : float
+        Drop radius R in m.
+    dx : float
+        Ring (shell) spacing in m.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, dim)
+        Positions in m.
+    """
     n_rings = int(round(radius / dx))
     pts = []
     for k in range(n_rings):
@@ -307,7 +414,35 @@ def static_drop(
     **overrides: Any,
 ) -> Scene:
     """A free drop without gravity (PHYSICS.md 7.4): Laplace pressure sigma/R (2D)
-    or 2 sigma/R (3D) inside."""
+    or 2 sigma/R (3D) inside.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    radius : float
+        R in m.
+    dx : float, optional
+        Particle spacing in m (default R / 10).
+    surface_tension : float
+        sigma in N/m.
+    viscosity : float
+        mu in Pa s.
+    density : float
+        rho0 in kg/m^3.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
     _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
@@ -454,7 +589,35 @@ def square_drop(
     **overrides: Any,
 ) -> Scene:
     """A square (cube) of fluid without gravity; surface tension pulls it into a
-    circle (sphere) of the same area (volume)."""
+    circle (sphere) of the same area (volume).
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    side : float
+        Side length in m.
+    dx : float, optional
+        Particle spacing in m (default side / 20).
+    surface_tension : float
+        sigma in N/m.
+    viscosity : float
+        mu in Pa s.
+    density : float
+        rho0 in kg/m^3.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     _check_dim(dim)
     dx = side / 40 if dx is None else dx
     _check_positive(side=side, dx=dx, surface_tension=surface_tension, density=density)
@@ -483,9 +646,39 @@ def oscillating_drop(
     **overrides: Any,
 ) -> Scene:
     """A drop given the mode-2 potential flow u = V0 x/R, v = -V0 y/R
-    (PHYSICS.md 11.3). ``amplitude`` is V0 in m/s (default 0.05 R omega_2).
+    (PHYSICS.md 11.3).
     Theory (2D): omega^2 = 6 sigma/(rho R^3), decay rate 4 nu/R^2;
-    (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2."""
+    (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    radius : float
+        R in m.
+    dx : float, optional
+        Particle spacing in m (default R / 10).
+    amplitude : float, optional
+        V0 in m/s (default 0.05 R omega_2).
+    surface_tension : float
+        sigma in N/m.
+    viscosity : float
+        mu in Pa s.
+    density : float
+        rho0 in kg/m^3.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
     _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
@@ -525,7 +718,37 @@ def sessile_drop(
     """A drop of area pi R^2 (2D) resting on a wall, no gravity (PHYSICS.md 11.6).
 
     It starts as the lattice-filled circular cap of the requested angle and
-    equal area; the wall IIF strength follows from ``contact_angle``."""
+    equal area; the wall IIF strength follows from ``contact_angle``.
+
+    Parameters
+    ----------
+    dim : int
+        2 or 3.
+    radius : float
+        Radius R in m of the free drop of the same area (volume).
+    dx : float, optional
+        Particle spacing in m (default R / 10).
+    contact_angle : float
+        Equilibrium contact angle theta in degrees.
+    surface_tension : float
+        sigma in N/m.
+    viscosity : float
+        mu in Pa s.
+    density : float
+        rho0 in kg/m^3.
+    physics : Physics, optional
+        Replaces the builder's default physics.
+    kernel : {"cubic", "wendland"}
+        SPH kernel (support 2h).
+    smoothing_ratio : float
+        h / dx.
+    **overrides
+        Physics options changed on top of the defaults (e.g. ``cfl=0.2``).
+
+    Returns
+    -------
+    Scene
+    """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
     _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)

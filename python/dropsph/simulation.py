@@ -58,7 +58,18 @@ class Simulation:
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` steps (GIL released; Ctrl-C honoured between steps)."""
+        """Advance ``n`` steps (GIL released; Ctrl-C honoured between steps).
+
+        Parameters
+        ----------
+        n : int
+            Number of steps (each of the adaptive size :attr:`dt`, s).
+
+        Raises
+        ------
+        StabilityError, DivergenceError
+            A guard stopped the step; the arrays keep the last good state.
+        """
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"n: must be a non-negative int, got {n!r}")
         try:
@@ -140,6 +151,7 @@ class Simulation:
 
     @property
     def dim(self) -> int:
+        """Spatial dimension, 2 or 3."""
         return int(self._engine.dim)
 
     @property
@@ -149,6 +161,7 @@ class Simulation:
 
     @property
     def n_fluid(self) -> int:
+        """Number of fluid particles (they come first in the arrays)."""
         return int(self._engine.n_fluid)
 
     @property
@@ -179,7 +192,13 @@ class Simulation:
     )
 
     def set_velocities(self, velocities: Any) -> None:
-        """Replace the fluid velocities, shape (n_fluid, dim), in m/s."""
+        """Replace the fluid velocities.
+
+        Parameters
+        ----------
+        velocities : array_like, shape (n_fluid, dim)
+            New fluid velocities in m/s (wall particles are not changed).
+        """
         a = np.asarray(velocities)
         if a.dtype.kind not in "fiu":
             raise _core.SceneError(f"velocities: must be a real numeric array, got dtype {a.dtype}")
@@ -189,6 +208,7 @@ class Simulation:
 
     # ---------------------------------------------------------- introspection
     def reset_timings(self) -> None:
+        """Zero the per-pass timers of :meth:`timings`."""
         self._engine.reset_timings()
 
     def timings(self) -> Dict[str, Tuple[float, int]]:  # noqa: F811 - documented above
@@ -208,9 +228,16 @@ class Simulation:
         return p
 
     def set_guard_limits(self, **limits: float) -> None:
-        """Change stability-guard thresholds: ``penetration`` (dx),
-        ``compression_warn``/``compression_error`` (fraction of rho0),
-        ``pair_distance_warn``/``pair_distance_error`` (dx)."""
+        """Change stability-guard thresholds (PHYSICS.md 12).
+
+        Parameters
+        ----------
+        **limits : float
+            ``penetration`` (depth below the wall surface, in dx),
+            ``compression_warn`` / ``compression_error`` (|rho/rho0 - 1|, a
+            fraction), ``pair_distance_warn`` / ``pair_distance_error`` (in
+            dx). Options not given keep their values.
+        """
         self._engine.set_guard_limits(**limits)
 
     def diagnostics(self) -> Dict[str, Any]:
@@ -329,10 +356,18 @@ class Simulation:
 
     # ------------------------------------------------------------ checkpoints
     def save(self, path: "os.PathLike[str] | str") -> None:
-        """Write the full state (scene, physics, particles, time, steps, dt,
-        counters, probe histories) to exactly ``path`` (npz format, no
-        extension appended). Atomic: a temporary file is renamed over
-        ``path``, so an interrupted save leaves any previous file intact."""
+        """Write the full state to a checkpoint file.
+
+        Scene, physics, particles, time, steps, dt, counters, cached rates and
+        probe histories go to exactly ``path`` (npz format, no extension
+        appended). Atomic: a temporary file is renamed over ``path``, so an
+        interrupted save leaves any previous file intact.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            Target file; its folder must exist.
+        """
         path = os.fspath(path)
         sc = self.scene
         dt0, counters = self._engine.checkpoint_extras()
@@ -379,9 +414,24 @@ class Simulation:
 
     @classmethod
     def load(cls, path: "os.PathLike[str] | str") -> "Simulation":
-        """Restore a simulation saved with :meth:`save`; it continues bitwise
-        identically to the uninterrupted run. Raises :class:`CheckpointError`
-        for a missing, corrupt, truncated or version-mismatched file."""
+        """Restore a simulation saved with :meth:`save`.
+
+        It continues bitwise identically to the uninterrupted run.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The checkpoint file.
+
+        Returns
+        -------
+        Simulation
+
+        Raises
+        ------
+        CheckpointError
+            Missing, corrupt, truncated or version-mismatched file.
+        """
         path = os.fspath(path)
         try:
             with np.load(path, allow_pickle=False) as z:

@@ -18,8 +18,21 @@ import numpy as np
 
 
 def default_summary(sim: Any) -> Dict[str, Any]:
-    """Max spread factor (if the scene is a drop impact), peak probe
-    pressures, steps, particles."""
+    """The default per-case summary of :func:`sweep`.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The finished case.
+
+    Returns
+    -------
+    dict
+        ``steps``, ``particles``, ``time`` (s), for a drop impact
+        ``spread_factor`` (D* at the end of the run; its maximum over the
+        run needs a time series, e.g. :func:`dropsph.impact.run_impact`),
+        and ``peak_<probe>`` (largest finite value of each probe).
+    """
     from . import analysis
 
     out: Dict[str, Any] = dict(steps=sim.steps, particles=sim.n_particles, time=sim.time)

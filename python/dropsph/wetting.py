@@ -132,7 +132,19 @@ def fit_circle(points: np.ndarray, iterations: int = 20) -> Tuple[np.ndarray, fl
     """Least-squares circle (2D) or sphere (3D) through ``points``.
 
     Algebraic (Kasa) fit, then Gauss-Newton on the geometric residuals
-    |x - c| - R. Returns (centre, radius, rms residual).
+    |x - c| - R.
+
+    Parameters
+    ----------
+    points : array (N, dim)
+        Points in m.
+    iterations : int
+        Gauss-Newton iterations.
+
+    Returns
+    -------
+    (numpy.ndarray, float, float)
+        Centre (m), radius (m) and rms residual (m).
     """
     p = np.asarray(points, dtype=float)
     m, dim = p.shape
@@ -230,6 +242,18 @@ def contact_angle_details(
 def fit_contact_angle(sim: Any = None, **kwargs: Any) -> float:
     """Equilibrium contact angle (degrees) of a sessile drop: circle fit to the
     free-surface particles more than 2h above the wall, cos(theta) =
-    -(y_c - y_s)/R_c (PHYSICS.md 11.6). Keywords as
-    :func:`contact_angle_details`."""
+    -(y_c - y_s)/R_c (PHYSICS.md 11.6).
+
+    Parameters
+    ----------
+    sim : Simulation, optional
+        A :func:`dropsph.scenes.sessile_drop` run.
+    **kwargs
+        As :func:`contact_angle_details`.
+
+    Returns
+    -------
+    float
+        theta in degrees.
+    """
     return float(contact_angle_details(sim, **kwargs)["theta"])

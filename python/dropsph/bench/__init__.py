@@ -15,7 +15,13 @@ from typing import List, Optional
 
 
 def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    """Register ``bench {throughput,peers,accuracy}`` on a parent parser."""
+    """Register ``bench {throughput,peers,accuracy}`` on a parent parser.
+
+    Parameters
+    ----------
+    sub : argparse sub-parsers action
+        The parent's ``add_subparsers()`` result.
+    """
     from . import accuracy, peers, throughput
 
     p = sub.add_parser("bench", help="benchmarks: throughput, peers, accuracy")
@@ -26,6 +32,18 @@ def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") 
 
 
 def main(argv: Optional[List[str]] = None) -> int:
+    """``python -m dropsph.bench`` entry point.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments after ``bench`` (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit code.
+    """
     parser = argparse.ArgumentParser(prog="python -m dropsph.bench")
     sub = parser.add_subparsers(dest="command", required=True)
     add_subcommands(sub)

@@ -138,7 +138,25 @@ CASES: Dict[str, Tuple[Callable, Callable, str]] = {
 
 
 def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
-    """One run in this process: error and cost."""
+    """One run in this process: error and cost.
+
+    Parameters
+    ----------
+    case : str
+        A key of ``CASES``.
+    config : str
+        A key of ``CONFIGS``.
+    level : int
+        Resolution level 0, 1 or 2.
+    threads : int
+        Worker threads.
+
+    Returns
+    -------
+    dict
+        ``error``, ``wall_s``, ``steps``, ``particles``,
+        ``us_per_particle_step``, ``peak_rss_mb``, ``failed`` (message or "").
+    """
     import warnings
 
     from .. import set_num_threads
@@ -163,6 +181,13 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``bench accuracy``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
     p.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
     p.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2], choices=[0, 1, 2])
@@ -172,6 +197,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def write_outputs(rows: List[Dict[str, Any]], out: Path) -> None:
+    """Write ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Results of :func:`run_one`.
+    out : pathlib.Path
+        Output folder (created).
+    """
     out.mkdir(parents=True, exist_ok=True)
     keys = ["case", "config", "level", "particles", "error", "wall_s", "us_per_particle_step", "steps",
             "peak_rss_mb", "failed"]
@@ -220,6 +254,18 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bench accuracy``: every job in a fresh process.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments (see :func:`add_arguments`).
+
+    Returns
+    -------
+    int
+        Exit code.
+    """
     jobs = [(c, g, lv) for c in args.cases for g in args.configs for lv in args.levels]
     rows: List[Dict[str, Any]] = []
     ctx = mp.get_context("spawn")

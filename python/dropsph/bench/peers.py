@@ -36,6 +36,12 @@ def _peer_script() -> Path:
 
 
 def ensure_pysph() -> Path:
+    """Install PySPH 1.0b2 into a private venv (once) and return its python.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     py = VENV / "bin" / "python"
     if not py.exists():
         print(f"installing PySPH 1.0b2 into {VENV} (one-off, a few minutes)...", flush=True)
@@ -45,6 +51,24 @@ def ensure_pysph() -> Path:
 
 
 def run_pysph(py: Path, dx: float, steps: int, threads: int) -> dict:
+    """Run PySPH's dam break and parse its ``BENCH`` line.
+
+    Parameters
+    ----------
+    py : pathlib.Path
+        Python of the PySPH venv.
+    dx : float
+        Particle spacing in m.
+    steps : int
+        PySPH steps.
+    threads : int
+        OpenMP threads (1: serial).
+
+    Returns
+    -------
+    dict
+        The ``key=value`` pairs of the line (strings), e.g. ``solve_s``, ``t_end``.
+    """
     env = dict(os.environ, OMP_NUM_THREADS=str(threads), HOME=str(VENV.parent / "pysph-home"))
     cmd = [str(py), str(_peer_script()), "--dx", str(dx), "--max-steps", str(steps), "--disable-output", "-q",
            "-d", str(VENV.parent / "pysph-run")]
@@ -56,6 +80,13 @@ def run_pysph(py: Path, dx: float, steps: int, threads: int) -> dict:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``bench peers``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
     p.add_argument("--dx", type=float, default=0.0125)
     p.add_argument("--steps", type=int, default=1000, help="PySPH steps (sets the end time)")
     p.add_argument("--threads", type=int, default=2)
@@ -65,6 +96,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``bench peers``: PySPH and dropsph to the same end time.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments (see :func:`add_arguments`).
+
+    Returns
+    -------
+    int
+        Exit code.
+    """
     py = ensure_pysph()
     run_pysph(py, args.dx, 10, args.threads)  # compiles PySPH's generated code once
     # best of two timed runs (the first may still pay one-off costs)
