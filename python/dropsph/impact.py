@@ -62,7 +62,45 @@ IMPACT_OVERRIDES: Dict[str, Any] = dict(tensile_correction=0.2)
 @dataclass
 class ImpactResult:
     """Everything one impact run produced (SI units unless the name says
-    otherwise). Arrays are numpy; :meth:`summary` is JSON-ready."""
+    otherwise). Arrays are numpy; :meth:`summary` is JSON-ready. Built by
+    :func:`run_impact`.
+
+    Parameters
+    ----------
+    we, dim, resolution : float, int, int
+        Weber number, dimension and D/dx.
+    dx, diameter : float
+        Particle spacing and drop diameter D in m.
+    speed : float
+        Impact speed U in m/s.
+    time_scale, impact_time : float
+        D/U and the contact time t_imp, in s.
+    sound_speed, density, p_ref : float
+        c0 (m/s), rho0 (kg/m^3) and the relaxed drop's interior pressure (Pa).
+    n_fluid, n_wall : int
+        Particle counts.
+    t_end_star, reynolds : float
+        Requested end of the run in t*, and Re.
+    t_star, spread : ndarray, dict of ndarray
+        Spread-factor samples: t* and D* per contact band (1.0, 1.5, 2.0 dx).
+    probe_time, pressures, probe_spread : ndarray, dict, ndarray
+        Monitor samples: absolute time (s), P1/P2/P3/P1L (Pa), D* at each.
+    snapshots : list of dict
+        ``t_star``, fluid ``positions`` (m) and ``pressures`` (Pa).
+    wall_positions : ndarray
+        Wall particles in m.
+    steps, run_time, setup_time : int, float, float
+        Steps taken, stepping and setup wall time in s.
+    min_height_dx : float
+        Lowest fluid height above the wall surface, in dx.
+    penetration_samples, nonfinite_samples : int
+        Monitor samples with fluid > dx/2 below the wall, or non-finite values.
+    diagnostics, physics, physics_overrides, warnings, timings : dict
+        Core diagnostics, the physics options, those :func:`run_impact` set,
+        stability warnings by kind, per-pass timings.
+    error : str or None
+        None if the run reached ``t_end_star``, else the error that stopped it.
+    """
 
     we: float
     dim: int
@@ -108,6 +146,7 @@ class ImpactResult:
     # ---------------------------------------------------------------- derived
     @property
     def n_particles(self) -> int:
+        """Fluid plus wall particles."""
         return self.n_fluid + self.n_wall
 
     @property
@@ -122,21 +161,46 @@ class ImpactResult:
 
     @property
     def probe_t_star(self) -> np.ndarray:
+        """Probe times in t* = (t - t_imp) U / D."""
         return (self.probe_time - self.impact_time) / self.time_scale
 
     def spread_at(self, t_star: float) -> float:
-        """D* (band 1.5 dx) linearly interpolated at ``t_star``; NaN outside the run."""
+        """D* (band 1.5 dx) linearly interpolated at ``t_star``.
+
+        Parameters
+        ----------
+        t_star : float
+            Dimensionless time from contact, (t - t_imp) U / D.
+
+        Returns
+        -------
+        float
+            NaN outside the recorded run.
+        """
         t, d = self.t_star, self.d_star
         if len(t) == 0 or t_star < t[0] - 1e-12 or t_star > t[-1] + 1e-12:
             return math.nan
         return float(np.interp(t_star, t, d))
 
     def beta_max(self) -> float:
+        """Maximum spread factor beta_max = max D* over the run (NaN if empty)."""
         d = self.d_star
         return float(np.max(d)) if len(d) else math.nan
 
     def peak(self, name: str) -> Dict[str, float]:
-        """Largest value of probe ``name`` (Pa) and its time in ms from contact."""
+        """Largest value of a probe and when it occurred.
+
+        Parameters
+        ----------
+        name : {"p1", "p2", "p3", "p1L"}
+            The monitor.
+
+        Returns
+        -------
+        dict
+            ``value`` in Pa and ``t_ms``, ms from contact (NaN when the probe has
+            no finite sample).
+        """
         v = self.pressures[name]
         ok = np.isfinite(v)
         if not np.any(ok):
@@ -336,6 +400,8 @@ def run_impact(
     probe_dt: float = 1e-6,
     snapshot_t_star: Optional[Sequence[float]] = None,
     on_error: str = "raise",
+    vtk: Optional[str] = None,
+    vtk_dt_star: float = 0.1,
     **scene_kwargs: Any,
 ) -> ImpactResult:
     """Run one drop impact (PHYSICS.md 10) and record its outputs.
@@ -370,6 +436,13 @@ def run_impact(
         What a stability guard or divergence error during the run does:
         propagate, or stop the run there and return the result so far with
         :attr:`ImpactResult.error` set (the main job's choice).
+    vtk : str, optional
+        If given, a folder: ParaView frames of all particles are written
+        there (:class:`dropsph.io.VTKSeries`, ``particles.pvd`` plus one
+        ``.vtu`` per frame), at the start and every ``vtk_dt_star`` from
+        contact (t* = 0) to the end.
+    vtk_dt_star : float
+        Interval of the ParaView frames, in t*.
     **scene_kwargs
         Passed to :func:`dropsph.scenes.drop_impact` (diameter,
         surface_tension, contact_angle, relax, sound_speed, ...).
@@ -386,6 +459,8 @@ def run_impact(
         raise ValueError(f"probe_dt: must be positive, got {probe_dt}")
     if on_error not in ("raise", "stop"):
         raise ValueError(f"on_error: must be 'raise' or 'stop', got {on_error!r}")
+    if vtk is not None and not (vtk_dt_star > 0 and math.isfinite(vtk_dt_star)):
+        raise ValueError(f"vtk_dt_star: must be a positive number, got {vtk_dt_star}")
     applied: Dict[str, Any] = {}
     if physics is None:
         base = scenes.drop_impact(dim=dim, resolution=8, relax=False).physics
@@ -412,6 +487,23 @@ def run_impact(
     if snapshot_t_star is None and len(snaps) < 3:
         snaps = list(np.linspace(0.0, t_end_star, 4))
     rec = _Recorder(sim, probe_dt, sample_dt_star, t_end_star, snaps)
+    series = None
+    next_frame = 0.0
+    if vtk is not None:
+        from .io import VTKSeries
+
+        series = VTKSeries(vtk)
+        series.write(sim)  # the start (relaxed drop above the wall)
+
+    def frame() -> None:
+        nonlocal next_frame
+        if series is None:
+            return
+        ts = rec.t_star_now()
+        if ts >= next_frame - 1e-12 and next_frame <= t_end_star + 1e-9:
+            series.write(sim)
+            while next_frame <= ts + 1e-12:
+                next_frame += vtk_dt_star
 
     bar = None
     if progress:
@@ -439,6 +531,7 @@ def run_impact(
                         error = f"{type(exc).__name__} at t* = {rec.t_star_now():.3f}: {exc}"
                         break
                     rec.after_step()
+                    frame()
                     if len(caught) > 100:
                         rec.take_warnings(caught)
                     if bar is not None:
