@@ -58,6 +58,9 @@ pub struct PhysicsConfig {
     pub contact_angle: f64,
     /// Expected peak speed, used only by the automatic sound speed.
     pub reference_speed: Option<f64>,
+    /// Lower bound of the wall pressure in Pa (None: p(rho0) without IIF,
+    /// no bound with IIF; see walls.rs).
+    pub wall_pressure_floor: Option<f64>,
     /// Added to every pressure (Taylor-Green only).
     pub background_pressure: f64,
     pub integrator: IntegratorKind,
@@ -91,6 +94,7 @@ impl Default for PhysicsConfig {
             surface_tension: None,
             contact_angle: 90.0,
             reference_speed: None,
+            wall_pressure_floor: None,
             background_pressure: 0.0,
             integrator: IntegratorKind::Midpoint,
             hydrostatic_balance: true,
@@ -295,6 +299,11 @@ impl<const D: usize> SceneConfig<D> {
         }
         if !(ph.damping.is_finite() && (0.0..1.0).contains(&ph.damping)) {
             return Err(e("damping", format!("must lie in [0, 1), got {}", ph.damping)));
+        }
+        if let Some(f) = ph.wall_pressure_floor {
+            if !f.is_finite() {
+                return Err(e("wall_pressure_floor", format!("must be finite in Pa, got {f}")));
+            }
         }
         if !ph.background_pressure.is_finite() {
             return Err(e("background_pressure", "must be finite"));

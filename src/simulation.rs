@@ -168,7 +168,12 @@ impl<const D: usize> Simulation<D> {
         // the pipeline: only what the scene switches on
         let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
         if has_walls {
-            passes.push(Box::new(WallStatePass { no_slip_velocity, mirror_tension: ph.surface_tension.is_some() }));
+            let pressure_floor = match (ph.wall_pressure_floor, ph.surface_tension) {
+                (Some(f), _) => f,
+                (None, Some(_)) => f64::NEG_INFINITY,
+                (None, None) => ph.background_pressure,
+            };
+            passes.push(Box::new(WallStatePass { no_slip_velocity, pressure_floor }));
         }
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));

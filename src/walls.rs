@@ -13,13 +13,14 @@ use rayon::prelude::*;
 pub struct WallStatePass {
     /// Compute the no-slip wall velocity (viscosity on, no-slip walls).
     pub no_slip_velocity: bool,
-    /// Mirror negative fluid pressure into the wall. Only with IIF surface
-    /// tension: there the fluid's rest state is under tension (the EOS
-    /// balances the IIF's bulk virial, about -3 sigma/h in 2D, PHYSICS.md
-    /// 7.3), and a wall that did not mirror it would push the drop away.
-    /// Without IIF, negative pressure near a wall is numerical tension at a
-    /// free surface, and the wall must not transmit it (see `run`).
-    pub mirror_tension: bool,
+    /// Lower bound of the wall pressure (Pa). Without IIF: p(rho0), so the
+    /// wall never pulls (see `run`). With IIF the fluid's rest state is
+    /// under tension (the EOS balances the IIF's bulk virial, about
+    /// -3 sigma/h in 2D, PHYSICS.md 7.3), and a wall that did not mirror it
+    /// would push the drop away: no bound (-inf), or the relaxed drop's
+    /// interior pressure, so the wall mirrors the rest state's tension but
+    /// not the extra suction of a receding contact line.
+    pub pressure_floor: f64,
 }
 
 impl<const D: usize> Pass<D> for WallStatePass {
@@ -44,7 +45,7 @@ impl<const D: usize> Pass<D> for WallStatePass {
         let (pos, vel, rho_f, p_f) = (&p.positions, &p.velocities, &p.densities[..nf], &p.pressures[..nf]);
         let w0 = kernel.w(0.0);
         let do_vel = self.no_slip_velocity;
-        let mirror_tension = self.mirror_tension;
+        let floor = self.pressure_floor;
         let n_wall = p.positions.len() - nf;
         // (p_w, rho_w, v_tilde, clamped)
         let out: Vec<_> = (0..n_wall)
@@ -79,10 +80,9 @@ impl<const D: usize> Pass<D> for WallStatePass {
                 // sucks the fluid next to the wall into it (measured: the dam
                 // break's top particle 0.30-0.43 dx inside the left wall by
                 // T = 3, the peer case's leak). With IIF the rest state is
-                // under tension and is mirrored (see `mirror_tension`);
-                // adhesion itself is the fluid-wall IIF's job (s_fw).
-                let pw = (sp + g.dot(&srx)) / sw;
-                let pw = if mirror_tension { pw } else { pw.max(eos.background_pressure) };
+                // under tension (see `pressure_floor`); adhesion itself is
+                // the fluid-wall IIF's job (s_fw).
+                let pw = ((sp + g.dot(&srx)) / sw).max(floor);
                 let (rw, clamped) = eos.density(pw);
                 let pw = if clamped { eos.pressure(rw) } else { pw };
                 // 2 v_w - v^_w with v_w = 0

@@ -50,9 +50,7 @@ def test_fast_impacts_stay_finite_and_conserve_mass(case):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", [dict(we=2000.0), pytest.param(dict(speed=10.0), marks=pytest.mark.xfail(
-    strict=False, reason="measured 2026-12-15 (README): particle clumping at step 224 at D/dx = 40"))],
-    ids=["we2000", "10m/s"])
+@pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
 def test_fast_impacts_to_t3_long(case):
     sim, masses, e0 = _run_impact(t_star=3.0, resolution=40, energy=True, **case)
     assert _finite(sim) and np.array_equal(sim.masses, masses)

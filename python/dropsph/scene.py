@@ -39,6 +39,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "surface_tension": None,
     "contact_angle": 90.0,
     "reference_speed": None,
+    "wall_pressure_floor": None,
     "background_pressure": 0.0,
     "integrator": "midpoint",
     "hydrostatic_balance": True,
@@ -53,7 +54,10 @@ _CHOICES = {
     "integrator": ("midpoint", "kdk", "pec"),
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance")
-_OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity")
+_OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity",
+                    "wall_pressure_floor")
+#: Pressures, which may be negative.
+_SIGNED = ("background_pressure", "wall_pressure_floor")
 _FLOATS = ("damping", "shifting", "tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
 
 
@@ -100,6 +104,13 @@ class Physics:
         Expected peak flow speed in m/s, used by the automatic sound speed.
     background_pressure : float
         Pressure in Pa added to the EOS (Taylor-Green only).
+    wall_pressure_floor : float or None
+        Lower bound in Pa of the extrapolated wall pressure (PHYSICS.md 8).
+        None: the rest-state pressure p(rho0) without surface tension, so a
+        wall never pulls on the fluid (unbounded, the wall beside a free
+        surface sucks the fluid in); no bound with surface tension, whose
+        rest state is under tension. ``scenes.drop_impact`` sets the relaxed
+        drop's interior pressure.
     integrator : {"midpoint", "kdk", "pec"}
         Time integrator: explicit midpoint predictor-corrector (two rate
         evaluations per step, PHYSICS.md 9), kick-drift-kick velocity
@@ -165,7 +176,7 @@ class Physics:
                 value = float(value)
                 if not np.isfinite(value):
                     raise SceneError(f"{name}: must be finite, got {value}")
-                if name != "background_pressure" and value < 0:
+                if name not in _SIGNED and value < 0:
                     raise SceneError(f"{name}: must be >= 0, got {value}")
         object.__setattr__(self, name, value)
 

@@ -476,7 +476,7 @@ def drop_impact(
     relax: bool = True,
     relax_time: Optional[float] = None,
     wall_half_width: Optional[float] = None,
-    sound_speed: float = 75.0,
+    sound_speed: Optional[float] = None,
     **overrides: Any,
 ) -> Scene:
     """The paper's case: a drop of diameter D hitting a flat wall at speed
@@ -499,7 +499,7 @@ def drop_impact(
     physics : Physics, optional
         Replaces the defaults (PHYSICS.md 10.2: Riemann with limiter,
         Morris viscosity, XSPH 0.3, Shepard every 20 steps, gradient
-        correction, IIF, c0 = 75 m/s, no-slip wall) plus Monaghan's
+        correction, IIF, c0 (see ``sound_speed``), no-slip wall) plus Monaghan's
         artificial pressure 0.2: without it, neighbouring surface particles
         pair up under the IIF tension within a few hundred steps at We >=
         2000 (measured), which the clumping guard rejects.
@@ -508,10 +508,16 @@ def drop_impact(
         ``relax_time`` (default 20 R / c0).
     wall_half_width : float, optional
         Wall extends over |x| <= this (default 4 D).
+    sound_speed : float, optional
+        c0 in m/s. Default: the paper's 75 m/s, raised to 10 U when the
+        impact is faster than 7.5 m/s, so that the Mach number stays below
+        0.1 (PHYSICS.md 3: c0 >= 10 U_max; a 10 m/s impact at 75 m/s clumps
+        at contact).
     """
     _check_dim(dim)
-    _check_positive(diameter=diameter, we=we, density=density, surface_tension=surface_tension,
-                    sound_speed=sound_speed)
+    _check_positive(diameter=diameter, we=we, density=density, surface_tension=surface_tension)
+    if sound_speed is not None:
+        _check_positive(sound_speed=sound_speed)
     if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 4:
         raise SceneError(f"resolution: must be an int >= 4 spacings across the diameter, got {resolution!r}")
     if not (0 < contact_angle < 180):
@@ -522,6 +528,8 @@ def drop_impact(
     dx = diameter / resolution
     h = smoothing_ratio * dx
     U = math.sqrt(we * surface_tension / (density * diameter))
+    if sound_speed is None:
+        sound_speed = max(75.0, 10.0 * U)
     g = STANDARD_GRAVITY
     defaults = dict(
         formulation="riemann", riemann_limiter=True, viscosity=viscosity, xsph=0.3, shepard_every=20,
@@ -549,6 +557,12 @@ def drop_impact(
         pr = np.array(sim.pressures[:nf])
         core = np.linalg.norm(pts, axis=1) < 0.5 * R
         p_ref = float(pr[core].mean())
+        if phys.surface_tension is not None and phys.wall_pressure_floor is None:
+            # the wall mirrors the relaxed drop's tension (the IIF bulk
+            # offset) but no more: a receding or spreading contact line's
+            # extra suction would pull the lamella tip into the wall
+            # (measured: 10 m/s at D/dx = 40, unbounded, sinks at step 2105)
+            phys = phys.replace(wall_pressure_floor=min(p_ref, 0.0))
     gap = 2 * h
     lowest = pts[:, -1].min()
     centre_height = gap - lowest  # lowest particle sits dx/2 + gap above the wall surface at 0

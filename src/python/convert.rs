@@ -81,6 +81,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "surface_tension",
     "contact_angle",
     "reference_speed",
+    "wall_pressure_floor",
     "background_pressure",
     "integrator",
     "hydrostatic_balance",
@@ -163,6 +164,7 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
         p.contact_angle = v;
     }
     p.reference_speed = get(d, "reference_speed")?;
+    p.wall_pressure_floor = get(d, "wall_pressure_floor")?;
     if let Some(v) = get(d, "background_pressure")? {
         p.background_pressure = v;
     }
