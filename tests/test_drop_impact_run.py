@@ -48,10 +48,12 @@ def _mean_spread(r, lo, hi):
 
 
 def test_higher_weber_spreads_further(runs):
-    """D*(We 760) > D*(We 483) at t* = 1. At D/dx = 30 a single sample of the
-    contact-band measure jumps by a few percent whenever a gap > 2 dx opens in
-    the first particle layer, as large as the We effect itself; so D* is
-    averaged over the last 0.1 of t* before t* = 1 (11 samples)."""
+    """D*(We 760) > D*(We 483) at t* = 1, and also on average over the last
+    0.1 of t* before it (11 samples): at D/dx = 30 a single sample of the
+    contact-band measure jumps by a few percent whenever a gap > 2 dx opens
+    in the first particle layer, as large as the We effect itself."""
+    # the issue's criterion, the single sample at t* = 1 (measured 3.32 vs 3.02)
+    assert runs[760.0].spread_at(1.0) > runs[483.0].spread_at(1.0)
     d483 = _mean_spread(runs[483.0], 0.9, 1.0)
     d760 = _mean_spread(runs[760.0], 0.9, 1.0)
     assert d760 > d483, (f"mean D* on t* in [0.9, 1]: We 760 {d760:.3f} vs We 483 {d483:.3f} "
