@@ -254,7 +254,15 @@ def taylor_green(
     reynolds : float
         Re = U L / nu; sets the viscosity.
     physics : Physics, optional
-        Replaces the builder's default physics.
+        Replaces the builder's default physics: Riemann-SPH with the limiter
+        at eta = 0.5, Morris viscosity nu = U L / Re, background pressure
+        rho0 U^2, and particle shifting A = 15. Both departures from the
+        global defaults are measured (README): the square lattice breaks up
+        at the hyperbolic stagnation points without shifting (decay rate
+        +140 % at L/dx = 25), and the limiter's dissipation, about
+        rho eta |du| h per pair, is a numerical viscosity comparable to
+        nu = 0.01 here because every pair is strained (eta = 3: +6 % at
+        L/dx = 50 with shifting; eta = 0.5: +2.4 %).
     kernel : {"cubic", "wendland"}
         SPH kernel (support 2h).
     smoothing_ratio : float
@@ -274,7 +282,7 @@ def taylor_green(
     phys = _physics(
         physics,
         dict(formulation="riemann", viscosity=nu * rho0, sound_speed=10.0, gravity=(0.0, 0.0),
-             background_pressure=rho0 * U * U),
+             background_pressure=rho0 * U * U, limiter_eta=0.5, shifting=15.0),
         overrides,
     )
     pts = lattice_block([0, 0], [L, L], dx)
