@@ -17,9 +17,10 @@ use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
     pub flux: F,
-    /// Scratch: each particle's pair-loop inputs packed together (one cache
-    /// line in 2D), refreshed at the start of every evaluation, so a
-    /// neighbour costs one memory fetch instead of five.
+    /// Scratch: each particle's pair-loop inputs packed together, refreshed
+    /// at the start of every evaluation (and reused, never reallocated, from
+    /// one evaluation to the next), so a neighbour costs one or two cache
+    /// lines instead of five arrays.
     pub packed: Vec<Packed<D>>,
     /// The scene has walls (only for `effects`: without walls the wall
     /// rows are empty and cost nothing).
@@ -28,7 +29,11 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     pub tensile: bool,
 }
 
-/// Pair-loop inputs of one particle.
+/// Pair-loop inputs of one particle. Besides the state it carries the
+/// per-particle factors of the pair terms (sound speed, p/rho^2, the
+/// artificial-pressure coefficient), computed once per particle per
+/// evaluation instead of once per pair: the classic pressure term and the
+/// artificial pressure used to cost four divisions per pair.
 #[derive(Clone, Copy, Debug)]
 #[repr(C)]
 pub struct Packed<const D: usize> {
@@ -38,6 +43,23 @@ pub struct Packed<const D: usize> {
     pub p: f64,
     pub c: f64,
     pub m: f64,
+    /// p / rho^2.
+    pub p_rho2: f64,
+    /// Monaghan 2000 artificial-pressure coefficient R (0 when off):
+    /// -eps p/rho^2 for p < 0, 0.01 p/rho^2 otherwise.
+    pub tens: f64,
+}
+
+impl<const D: usize> Packed<D> {
+    fn zero() -> Self {
+        let z = Vector::<D>::zeros();
+        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, p_rho2: 0.0, tens: 0.0 }
+    }
+
+    #[inline(always)]
+    fn side(&self) -> SideState<D> {
+        SideState { v: self.v, rho: self.rho, p: self.p, c: self.c, p_rho2: self.p_rho2 }
+    }
 }
 
 struct Out<const D: usize> {
@@ -47,40 +69,55 @@ struct Out<const D: usize> {
     stats: PairStats,
 }
 
+/// Numbers every particle of one evaluation shares, derived once per
+/// evaluation (they used to be recomputed per particle, including a kernel
+/// evaluation W(dx) for the artificial pressure).
+#[derive(Clone, Copy)]
+struct Consts {
+    h: f64,
+    min_r2: f64,
+    max_r2: f64,
+    av: bool,
+    mu2: f64,
+    tensile: bool,
+    inv_w_dx: f64,
+}
+
 impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<D, F, VISC, ENERGY, KGC> {
     #[inline(always)]
-    fn particle(&self, ctx: &Context<D>, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
-        let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
-        let eos = &ctx.eos;
         let prm = &ctx.params;
-        let h = kernel.h;
-        let min_r2 = (1e-6 * h) * (1e-6 * h);
-        let max_r2 = kernel.support() * kernel.support();
-        let av = prm.av_alpha > 0.0 || prm.av_beta > 0.0;
-        let mu2 = 2.0 * prm.viscosity;
-        let tensile = prm.tensile_correction > 0.0;
-        let inv_w_dx = if tensile { 1.0 / kernel.w(prm.dx) } else { 0.0 };
+        let (h, min_r2, max_r2, av, mu2, tensile, inv_w_dx) =
+            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.tensile, k.inv_w_dx);
 
-        let xi = p.positions[i];
-        let si = SideState { v: p.velocities[i], rho: p.densities[i], p: p.pressures[i], c: eos.sound(p.densities[i]) };
+        let qi = &pk[i];
+        let xi = qi.x;
+        let si = qi.side();
         let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
         let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, stats: PairStats::default() };
         let mut wall_sum = 0.0;
+        // Performance: one test per pair instead of one per axis (most
+        // scenes have no periodic axis).
+        let periodic = nl.domain.any_periodic();
+        let disp = |xj: &Vector<D>| if periodic { nl.domain.displacement(&xi, xj) } else { xi - xj };
+        // the closest pair, kept in locals (fewer live struct fields in the loop)
+        let (mut best_r2, mut best_j) = (f64::INFINITY, u32::MAX);
 
         // fluid neighbours
         for &j in nl.fluid_fluid.row(i) {
+            let jj = j;
             let j = j as usize;
             let q = &pk[j];
-            let x_ij = nl.domain.displacement(&xi, &q.x);
+            let x_ij = disp(&q.x);
             let r2 = x_ij.norm_squared();
-            if r2 < out.stats.min_r2 {
-                out.stats.min_r2 = r2;
-                out.stats.pair = (i as u32, j as u32);
+            if r2 < best_r2 {
+                best_r2 = r2;
+                best_j = jj;
             }
             if r2 >= max_r2 {
                 continue;
@@ -91,9 +128,11 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             }
             let r = r2.sqrt();
             let e_ij = x_ij / r;
-            let grad = x_ij * kernel.dw_over_r(r);
+            // W and its gradient once per pair, sharing the polynomial
+            let (w, dw_r) = kernel.w_dw_over_r(r);
+            let grad = x_ij * dw_r;
             let rho_j = q.rho;
-            let sj = SideState { v: q.v, rho: rho_j, p: q.p, c: q.c };
+            let sj = q.side();
             let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
             let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
@@ -106,19 +145,9 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             };
             // Monaghan 2000 artificial pressure against clumping (off: 0)
             let tc = if tensile {
-                let ri = if si.p < 0.0 {
-                    -prm.tensile_correction * si.p / (si.rho * si.rho)
-                } else {
-                    0.01 * si.p / (si.rho * si.rho)
-                };
-                let rj = if sj.p < 0.0 {
-                    -prm.tensile_correction * sj.p / (rho_j * rho_j)
-                } else {
-                    0.01 * sj.p / (rho_j * rho_j)
-                };
-                let f = kernel.w(r) * inv_w_dx;
+                let f = w * inv_w_dx;
                 let f2 = f * f;
-                (ri + rj) * f2 * f2
+                (qi.tens + q.tens) * f2 * f2
             } else {
                 0.0
             };
@@ -137,11 +166,11 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         }
 
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
-        let nf = p.n_fluid;
+        let nf = ctx.particles.n_fluid;
         for &w in nl.fluid_wall.row(i) {
             let w = w as usize;
             let q = &pk[w];
-            let x_ij = nl.domain.displacement(&xi, &q.x);
+            let x_ij = disp(&q.x);
             let r2 = x_ij.norm_squared();
             if r2 >= max_r2 {
                 continue;
@@ -151,11 +180,12 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                 continue;
             }
             let r = r2.sqrt();
-            wall_sum += kernel.w(r);
+            let (wk, dw_r) = kernel.w_dw_over_r(r);
+            wall_sum += wk;
             let e_ij = x_ij / r;
-            let grad = x_ij * kernel.dw_over_r(r);
+            let grad = x_ij * dw_r;
             let rho_w = q.rho;
-            let sw = SideState { v: self.flux.wall_side_velocity(&si.v), rho: rho_w, p: q.p, c: q.c };
+            let sw = SideState { v: self.flux.wall_side_velocity(&si.v), ..q.side() };
             let g = if KGC { li * grad } else { grad };
             let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) } else { 0.0 };
             let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
@@ -180,6 +210,10 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                     out.de -= 0.5 * m_w * k * v_iw.norm_squared();
                 }
             }
+        }
+        if best_j != u32::MAX {
+            out.stats.min_r2 = best_r2;
+            out.stats.pair = (i as u32, best_j);
         }
         out.stats.max_wall_sum = wall_sum;
         out.stats.wall_particle = i as u32;
@@ -217,20 +251,43 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         let n = ctx.particles.len();
         let mut packed = std::mem::take(&mut self.packed);
         if packed.len() != n {
-            packed =
-                vec![Packed { x: Vector::<D>::zeros(), v: Vector::<D>::zeros(), rho: 0.0, p: 0.0, c: 0.0, m: 0.0 }; n];
+            packed = vec![Packed::zero(); n];
         }
+        let prm = &ctx.params;
+        let tensile = prm.tensile_correction > 0.0;
+        let support = ctx.kernel.support();
+        let k = Consts {
+            h: ctx.kernel.h,
+            min_r2: (1e-6 * ctx.kernel.h) * (1e-6 * ctx.kernel.h),
+            max_r2: support * support,
+            av: prm.av_alpha > 0.0 || prm.av_beta > 0.0,
+            mu2: 2.0 * prm.viscosity,
+            tensile,
+            inv_w_dx: if tensile { 1.0 / ctx.kernel.w(prm.dx) } else { 0.0 },
+        };
         {
             let (p, eos) = (&ctx.particles, &ctx.eos);
+            let eps = prm.tensile_correction;
             packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(k, q)| {
                 let rho = p.densities[k];
+                let pr = p.pressures[k];
+                let p_rho2 = pr / (rho * rho);
+                let tens = if !tensile {
+                    0.0
+                } else if pr < 0.0 {
+                    -eps * p_rho2
+                } else {
+                    0.01 * p_rho2
+                };
                 *q = Packed {
                     x: p.positions[k],
                     v: p.velocities[k],
                     rho,
-                    p: p.pressures[k],
+                    p: pr,
                     c: eos.sound(rho),
                     m: p.masses[k],
+                    p_rho2,
+                    tens,
                 };
             });
         }
@@ -244,7 +301,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
-                    let o = this.particle(c, pk, i);
+                    let o = this.particle(c, &k, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
                     *de = o.de;
@@ -257,7 +314,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a))| {
-                    let o = this.particle(c, pk, i);
+                    let o = this.particle(c, &k, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
                     o.stats

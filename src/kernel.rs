@@ -37,6 +37,10 @@ pub struct Kernel {
     inv_h: f64,
     /// alpha_D, the normalisation including 1/h^D.
     alpha: f64,
+    /// alpha_D / h^2 times the constant of (dW/dr)/r where it is a
+    /// polynomial (Wendland: -5; cubic spline inner branch: 1), so the pair
+    /// loops get the gradient factor without dividing by r.
+    grad_coef: f64,
 }
 
 impl Kernel {
@@ -49,7 +53,12 @@ impl Kernel {
             (KernelKind::WendlandC2, 3) => 21.0 / (16.0 * PI * h * h * h),
             _ => panic!("kernels exist for dimension 2 and 3 only, not {dim}"),
         };
-        Self { kind, h, inv_h: 1.0 / h, alpha }
+        let inv_h = 1.0 / h;
+        let grad_coef = match kind {
+            KernelKind::WendlandC2 => -5.0 * alpha * inv_h * inv_h,
+            KernelKind::CubicSpline => alpha * inv_h * inv_h,
+        };
+        Self { kind, h, inv_h, alpha, grad_coef }
     }
 
     /// Support radius 2h.
@@ -116,10 +125,37 @@ impl Kernel {
     /// The gradient is then grad_i W_ij = x_ij * dw_over_r.
     #[inline]
     pub fn dw_over_r(&self, r: f64) -> f64 {
-        if r > 1e-12 * self.h {
-            self.dw(r) / r
-        } else {
-            0.0
+        self.w_dw_over_r(r).1
+    }
+
+    /// W(r) and (dW/dr)/r together. Performance: the fused pair loop needs
+    /// both (artificial pressure, wall sums); they share the factor t^2 of
+    /// the polynomial, and (dW/dr)/r is written out analytically (q/r = 1/h)
+    /// so the pair costs no division. W is bitwise the value of [`Self::w`];
+    /// (dW/dr)/r differs from dw(r)/r by rounding only.
+    #[inline(always)]
+    pub fn w_dw_over_r(&self, r: f64) -> (f64, f64) {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    (self.alpha * (1.0 - 1.5 * q * q + 0.75 * q * q * q), self.grad_coef * (-3.0 + 2.25 * q))
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    (self.alpha * 0.25 * t * t * t, -self.alpha * self.inv_h * 0.75 * t * t / r)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    let t2 = t * t;
+                    (self.alpha * t2 * t2 * (2.0 * q + 1.0), self.grad_coef * (t2 * t))
+                } else {
+                    (0.0, 0.0)
+                }
+            }
         }
     }
 }
@@ -173,6 +209,16 @@ mod tests {
                     let fd = (k.w(r + eps) - k.w(r - eps)) / (2.0 * eps);
                     let scale = k.w(0.0) / k.h;
                     assert!((fd - k.dw(r)).abs() < 1e-6 * scale, "{kind:?} {dim}D r={r}: fd {fd} vs {}", k.dw(r));
+                }
+                for step in 1..290 {
+                    let r = step as f64 * 0.0048;
+                    let (w, g) = k.w_dw_over_r(r);
+                    assert_eq!(w, k.w(r));
+                    let want = k.dw(r) / r;
+                    assert!(
+                        (g - want).abs() <= 1e-12 * (k.w(0.0) / (k.h * k.h)),
+                        "{kind:?} {dim}D r={r}: {g} vs {want}"
+                    );
                 }
                 assert_eq!(k.w(2.0 * k.h), 0.0);
                 assert_eq!(k.dw(2.0 * k.h + 1e-9), 0.0);

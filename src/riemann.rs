@@ -15,6 +15,17 @@ pub struct SideState<const D: usize> {
     pub rho: f64,
     pub p: f64,
     pub c: f64,
+    /// p / rho^2, computed once per particle per evaluation (the classic
+    /// pressure term would otherwise divide twice per pair).
+    pub p_rho2: f64,
+}
+
+impl<const D: usize> SideState<D> {
+    /// A state with its derived p / rho^2.
+    #[inline(always)]
+    pub fn new(v: Vector<D>, rho: f64, p: f64, c: f64) -> Self {
+        Self { v, rho, p, c, p_rho2: p / (rho * rho) }
+    }
 }
 
 /// What a pair contributes to the rates of particle i.
@@ -52,12 +63,7 @@ impl<const D: usize> Flux<D> for ClassicFlux {
     #[inline(always)]
     fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>, _dp_static: f64) -> PairFlux<D> {
         let v_ij = i.v - j.v;
-        PairFlux {
-            cont: v_ij,
-            press: i.p / (i.rho * i.rho) + j.p / (j.rho * j.rho),
-            work: v_ij * 0.5,
-            xsph: v_ij * -0.5,
-        }
+        PairFlux { cont: v_ij, press: i.p_rho2 + j.p_rho2, work: v_ij * 0.5, xsph: v_ij * -0.5 }
     }
     #[inline(always)]
     fn wall_side_velocity(&self, _v_i: &Vector<D>) -> Vector<D> {
@@ -147,7 +153,7 @@ mod tests {
     type V = Vector<2>;
 
     fn st(v: V, rho: f64, p: f64, c: f64) -> SideState<2> {
-        SideState { v, rho, p, c }
+        SideState::new(v, rho, p, c)
     }
 
     #[test]

@@ -29,12 +29,8 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<F> {
         let flux = self.flux;
         let min_r = 1e-6 * kernel.h;
         let (balance, g) = (ctx.params.hydrostatic_balance, ctx.params.gravity);
-        let state = |k: usize| SideState {
-            v: p.velocities[k],
-            rho: p.densities[k],
-            p: p.pressures[k],
-            c: eos.sound(p.densities[k]),
-        };
+        let state =
+            |k: usize| SideState::new(p.velocities[k], p.densities[k], p.pressures[k], eos.sound(p.densities[k]));
         ctx.rates.xsph[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
             let si = state(i);
             let mut s = Vector::<D>::zeros();
