@@ -53,17 +53,71 @@ impl Clone for Counters {
     }
 }
 
-/// x * 0 is 0 for finite x and NaN for NaN or +-inf, so one vectorisable
-/// sum tells whether a whole array is finite (no overflow possible); the
-/// index search runs only when it is not.
+/// x * 0 is 0 for finite x and NaN for NaN or +-inf, so a sum of x * 0
+/// tells whether a whole array is finite (no overflow possible); the index
+/// search runs only when it is not. The sum is exactly 0 or NaN whatever
+/// the order, so it is split freely: Performance: `LANES` independent
+/// accumulators let the compiler vectorise and break the chain of dependent
+/// additions (a plain iterator sum is one add latency per value: 3% of a
+/// step), and large arrays are split over the threads (serial work here
+/// capped the 2-thread speed-up).
+const LANES: usize = 8;
+const CHECK_CHUNK: usize = 1 << 14;
+
 #[inline]
-fn all_finite(values: impl Iterator<Item = f64>) -> bool {
-    values.map(|v| v * 0.0).sum::<f64>() == 0.0
+fn chunk_finite(values: &[f64]) -> bool {
+    let mut acc = [0.0f64; LANES];
+    let mut it = values.chunks_exact(LANES);
+    for c in &mut it {
+        for k in 0..LANES {
+            acc[k] += c[k] * 0.0;
+        }
+    }
+    for (k, v) in it.remainder().iter().enumerate() {
+        acc[k] += v * 0.0;
+    }
+    acc.iter().sum::<f64>() == 0.0
+}
+
+#[inline]
+fn all_finite(values: &[f64]) -> bool {
+    if values.len() <= CHECK_CHUNK {
+        return chunk_finite(values);
+    }
+    values.par_chunks(CHECK_CHUNK).all(chunk_finite)
+}
+
+#[inline]
+fn chunk_finite_vec<const D: usize>(values: &[Vector<D>]) -> bool {
+    let mut acc = [[0.0f64; D]; LANES];
+    let mut it = values.chunks_exact(LANES);
+    for c in &mut it {
+        for k in 0..LANES {
+            for a in 0..D {
+                acc[k][a] += c[k][a] * 0.0;
+            }
+        }
+    }
+    let mut s = 0.0;
+    for v in it.remainder() {
+        for a in 0..D {
+            s += v[a] * 0.0;
+        }
+    }
+    acc.iter().flatten().sum::<f64>() + s == 0.0
+}
+
+fn all_finite_vec<const D: usize>(values: &[Vector<D>]) -> bool {
+    let chunk = CHECK_CHUNK / D;
+    if values.len() <= chunk {
+        return chunk_finite_vec(values);
+    }
+    values.par_chunks(chunk).all(chunk_finite_vec)
 }
 
 /// Index of the first non-finite scalar, if any.
 pub fn first_non_finite(values: &[f64]) -> Option<usize> {
-    if all_finite(values.iter().copied()) {
+    if all_finite(values) {
         return None;
     }
     values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.is_finite())
@@ -71,7 +125,7 @@ pub fn first_non_finite(values: &[f64]) -> Option<usize> {
 
 /// Index of the first vector with a non-finite component, if any.
 pub fn first_non_finite_vec<const D: usize>(values: &[Vector<D>]) -> Option<usize> {
-    if all_finite(values.iter().flat_map(|v| v.iter().copied())) {
+    if all_finite_vec(values) {
         return None;
     }
     values.par_iter().with_min_len(crate::MIN_PAR_LEN).position_first(|v| !v.iter().all(|c| c.is_finite()))
@@ -103,6 +157,34 @@ impl<const D: usize> FieldCheck<'_, D> {
             step: self.step,
             pass: pass.to_string(),
             time: self.time,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finite_checks_find_the_first_bad_value_at_any_position_and_size() {
+        for n in [0usize, 1, 7, 8, 9, 100, CHECK_CHUNK + 3, 3 * CHECK_CHUNK + 5] {
+            let mut v = vec![1.5f64; n];
+            assert_eq!(first_non_finite(&v), None);
+            let mut w = vec![Vector::<3>::repeat(-2.0); n];
+            assert_eq!(first_non_finite_vec(&w), None);
+            for &bad in &[0usize, n / 2, n.saturating_sub(1)] {
+                if n == 0 {
+                    continue;
+                }
+                for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    v[bad] = x;
+                    assert_eq!(first_non_finite(&v), Some(bad));
+                    v[bad] = 1.5;
+                    w[bad][2] = x;
+                    assert_eq!(first_non_finite_vec(&w), Some(bad));
+                    w[bad][2] = -2.0;
+                }
+            }
         }
     }
 }

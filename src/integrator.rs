@@ -130,22 +130,22 @@ impl<const D: usize> StepStart<D> {
     pub fn save(&mut self, ctx: &Context<D>) {
         let p = &ctx.particles;
         let nf = p.n_fluid;
-        self.positions.copy_from_slice(&p.positions[..nf]);
-        self.velocities.copy_from_slice(&p.velocities[..nf]);
-        self.densities.copy_from_slice(&p.densities);
-        self.pressures.copy_from_slice(&p.pressures);
-        self.energies.copy_from_slice(&p.energies);
+        par_copy(&mut self.positions, &p.positions[..nf]);
+        par_copy(&mut self.velocities, &p.velocities[..nf]);
+        par_copy(&mut self.densities, &p.densities);
+        par_copy(&mut self.pressures, &p.pressures);
+        par_copy(&mut self.energies, &p.energies);
     }
 
     /// Put the saved state back, in place (numpy views stay valid).
     pub fn restore(&self, ctx: &mut Context<D>) {
         let p = &mut ctx.particles;
         let nf = p.n_fluid;
-        p.positions[..nf].copy_from_slice(&self.positions);
-        p.velocities[..nf].copy_from_slice(&self.velocities);
-        p.densities.copy_from_slice(&self.densities);
-        p.pressures.copy_from_slice(&self.pressures);
-        p.energies.copy_from_slice(&self.energies);
+        par_copy(&mut p.positions[..nf], &self.positions);
+        par_copy(&mut p.velocities[..nf], &self.velocities);
+        par_copy(&mut p.densities, &self.densities);
+        par_copy(&mut p.pressures, &self.pressures);
+        par_copy(&mut p.energies, &self.energies);
     }
 
     /// S = S^n + tau R(current), then p = p(rho). The position rate uses
@@ -184,6 +184,18 @@ impl<const D: usize> StepStart<D> {
                 .enumerate()
                 .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
         }
+    }
+}
+
+/// `dst.copy_from_slice(src)`, split over the threads for large arrays.
+/// Performance: the state save at every step was a serial memcpy of the
+/// whole state, which limits the 2-thread speed-up (Amdahl).
+fn par_copy<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
+    const CHUNK: usize = 1 << 14;
+    if src.len() <= CHUNK {
+        dst.copy_from_slice(src);
+    } else {
+        dst.par_chunks_mut(CHUNK).zip(src.par_chunks(CHUNK)).for_each(|(d, s)| d.copy_from_slice(s));
     }
 }
 

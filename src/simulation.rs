@@ -398,8 +398,12 @@ impl<const D: usize> Simulation<D> {
     /// already advanced (the caller undoes them on error).
     fn finish_step(&mut self) -> Result<(), SimError> {
         self.ctx.last_dt = self.dt;
-        self.pipeline.after_step(&mut self.ctx)?;
-        self.check_state("post-step")?;
+        // the state was checked after the update; check it again only if a
+        // post-step pass changed it (each check reads the whole state)
+        if self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step)) {
+            self.pipeline.after_step(&mut self.ctx)?;
+            self.check_state("post-step")?;
+        }
         let t0 = Instant::now();
         let mut warnings = Vec::new();
         let mut counters = self.guard_counters.clone();

@@ -34,51 +34,67 @@ impl<const D: usize> Pass<D> for WallStatePass {
         let dom = ctx.neighbours.domain;
         let list = &ctx.neighbours.wall_fluid;
         let p = &mut ctx.particles;
-        let (pos, vel, rho_f, p_f) = (&p.positions, &p.velocities, &p.densities[..nf], &p.pressures[..nf]);
+        let (pos, vel) = (&p.positions, &p.velocities);
+        let (rho_all, p_all) = (&mut p.densities, &mut p.pressures);
+        let (rho_f, rho_w) = rho_all.split_at_mut(nf);
+        let (p_f, p_w) = p_all.split_at_mut(nf);
+        let (rho_f, p_f) = (&*rho_f, &*p_f);
         let w0 = kernel.w(0.0);
         let do_vel = self.no_slip_velocity;
-        let n_wall = p.positions.len() - nf;
-        // (p_w, rho_w, v_tilde, clamped)
-        let out: Vec<_> = (0..n_wall)
-            .into_par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
-            .map(|w| {
-                let xw = pos[nf + w];
-                let (mut sw, mut sp) = (0.0, 0.0);
-                let mut srx = crate::particles::Vector::<D>::zeros();
-                let mut sv = crate::particles::Vector::<D>::zeros();
-                for &f in list.row(w) {
-                    let f = f as usize;
-                    let x_wf = dom.displacement(&xw, &pos[f]);
-                    let wgt = kernel.w(x_wf.norm());
-                    sw += wgt;
-                    sp += p_f[f] * wgt;
-                    srx += x_wf * (rho_f[f] * wgt);
-                    if do_vel {
-                        sv += vel[f] * wgt;
-                    }
+        // (p_w, rho_w, v_tilde, clamped) of wall particle w
+        let state = |w: usize| {
+            let xw = pos[nf + w];
+            let (mut sw, mut sp) = (0.0, 0.0);
+            let mut srx = crate::particles::Vector::<D>::zeros();
+            let mut sv = crate::particles::Vector::<D>::zeros();
+            for &f in list.row(w) {
+                let f = f as usize;
+                let x_wf = dom.displacement(&xw, &pos[f]);
+                let wgt = kernel.w(x_wf.norm());
+                sw += wgt;
+                sp += p_f[f] * wgt;
+                srx += x_wf * (rho_f[f] * wgt);
+                if do_vel {
+                    sv += vel[f] * wgt;
                 }
-                if sw < 1e-12 * w0 {
-                    // no fluid support: p = 0, rho = rho0 (section 12)
-                    return (0.0, eos.rest_density, crate::particles::Vector::<D>::zeros(), false);
-                }
-                // the wall does not accelerate: a_w = 0
-                let pw = (sp + g.dot(&srx)) / sw;
-                let (rw, clamped) = eos.density(pw);
-                let pw = if clamped { eos.pressure(rw) } else { pw };
-                // 2 v_w - v^_w with v_w = 0
-                (pw, rw, -sv / sw, clamped)
-            })
-            .collect();
-        let mut clamps = 0;
-        for (w, (pw, rw, vt, c)) in out.into_iter().enumerate() {
-            p.pressures[nf + w] = pw;
-            p.densities[nf + w] = rw;
-            if do_vel {
-                ctx.wall_velocity[w] = vt;
             }
-            clamps += c as u64;
-        }
+            if sw < 1e-12 * w0 {
+                // no fluid support: p = 0, rho = rho0 (section 12)
+                return (0.0, eos.rest_density, crate::particles::Vector::<D>::zeros(), false);
+            }
+            // the wall does not accelerate: a_w = 0
+            let pw = (sp + g.dot(&srx)) / sw;
+            let (rw, clamped) = eos.density(pw);
+            let pw = if clamped { eos.pressure(rw) } else { pw };
+            // 2 v_w - v^_w with v_w = 0
+            (pw, rw, -sv / sw, clamped)
+        };
+        // Performance: each wall particle writes its own state in place in
+        // the parallel loop (it used to collect into a fresh vector every
+        // evaluation and copy it back serially).
+        let clamps: u64 = if do_vel {
+            (p_w, rho_w, &mut ctx.wall_velocity[..])
+                .into_par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
+                .enumerate()
+                .map(|(w, (pw, rw, vw))| {
+                    let (a, b, v, c) = state(w);
+                    (*pw, *rw, *vw) = (a, b, v);
+                    c as u64
+                })
+                .sum()
+        } else {
+            (p_w, rho_w)
+                .into_par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
+                .enumerate()
+                .map(|(w, (pw, rw))| {
+                    let (a, b, _, c) = state(w);
+                    (*pw, *rw) = (a, b);
+                    c as u64
+                })
+                .sum()
+        };
         Counters::add(&ctx.counters.eos_clamps, clamps);
         Ok(())
     }
