@@ -4,6 +4,8 @@
   dam break at several sizes and thread counts.
 * ``python -m dropsph bench peers``: time to solution against PySPH on its
   own 2D dam break (installs PySPH into a private virtual environment).
+* ``python -m dropsph bench memory``: peak RSS per particle of a 2D scene
+  with every effect on, each size in a fresh interpreter.
 * ``python -m dropsph bench accuracy``: error against reference answers and
   cost, side by side, for every accuracy option.
 """
@@ -16,13 +18,14 @@ from typing import List, Optional
 
 def add_subcommands(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
     """Register ``bench {throughput,peers,accuracy}`` on a parent parser."""
-    from . import accuracy, peers, throughput
+    from . import accuracy, memory, peers, throughput
 
-    p = sub.add_parser("bench", help="benchmarks: throughput, peers, accuracy")
+    p = sub.add_parser("bench", help="benchmarks: throughput, peers, accuracy, memory")
     bsub = p.add_subparsers(dest="bench", required=True)
     throughput.add_arguments(bsub.add_parser("throughput", help="particle-steps per second"))
     peers.add_arguments(bsub.add_parser("peers", help="time to solution against PySPH"))
     accuracy.add_arguments(bsub.add_parser("accuracy", help="accuracy vs cost study"))
+    memory.add_arguments(bsub.add_parser("memory", help="peak RSS per particle, every effect on (2D)"))
 
 
 def main(argv: Optional[List[str]] = None) -> int:
