@@ -53,11 +53,19 @@ impl<const D: usize> Domain<D> {
     }
 }
 
-/// Compressed rows: row q holds `indices[offsets[q]..offsets[q+1]]`.
+/// Rows of a chunked CSR: row q is `chunks[q / CSR_CHUNK][bounds[q].0..bounds[q].1]`.
+const CSR_CHUNK: usize = 256;
+
+/// Compressed rows, stored as one index buffer per chunk of `CSR_CHUNK`
+/// rows. Performance and memory: each chunk is filled in parallel straight
+/// into its own buffer, which is kept from one build to the next, so a
+/// rebuild allocates nothing in steady state, has no serial concatenation
+/// (it used to copy every index once more, serially, and to hold both
+/// copies at the peak).
 #[derive(Clone, Debug, Default)]
 pub struct Csr {
-    pub offsets: Vec<usize>,
-    pub indices: Vec<u32>,
+    chunks: Vec<Vec<u32>>,
+    bounds: Vec<(u32, u32)>,
 }
 
 impl Csr {
@@ -65,52 +73,42 @@ impl Csr {
     /// scene without walls, which allocates nothing) has empty rows.
     #[inline]
     pub fn row(&self, q: usize) -> &[u32] {
-        if self.offsets.is_empty() {
+        if self.bounds.is_empty() {
             return &[];
         }
-        &self.indices[self.offsets[q]..self.offsets[q + 1]]
+        let (a, b) = self.bounds[q];
+        &self.chunks[q / CSR_CHUNK][a as usize..b as usize]
     }
     pub fn rows(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.bounds.len()
     }
     pub fn total(&self) -> usize {
-        self.indices.len()
+        self.chunks.iter().map(|c| c.len()).sum()
     }
 
-    /// Fill the rows in parallel, chunk by chunk, then concatenate in order.
-    /// `f(q, out)` appends row q's entries to `out`.
+    /// Fill the rows in parallel, chunk by chunk. `f(q, out)` appends row
+    /// q's entries to `out`. Rows do not depend on how the work is split.
     pub fn build(&mut self, n_rows: usize, f: impl Fn(usize, &mut Vec<u32>) + Sync) {
-        const CHUNK: usize = 256;
-        let n_chunks = n_rows.div_ceil(CHUNK);
+        let n_chunks = n_rows.div_ceil(CSR_CHUNK);
+        self.chunks.resize_with(n_chunks, Vec::new);
+        self.bounds.clear();
+        self.bounds.resize(n_rows, (0, 0));
         // one task per chunk of rows (the chunk is the grain already)
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n_chunks)
-            .into_par_iter()
-            .map(|c| {
-                let (start, end) = (c * CHUNK, ((c + 1) * CHUNK).min(n_rows));
-                let mut idx = Vec::with_capacity((end - start) * 24);
-                let mut counts = Vec::with_capacity(end - start);
-                for q in start..end {
-                    let before = idx.len();
-                    f(q, &mut idx);
-                    counts.push((idx.len() - before) as u32);
-                }
-                (idx, counts)
-            })
-            .collect();
-        self.offsets.clear();
-        self.offsets.reserve(n_rows + 1);
-        self.offsets.push(0);
-        self.indices.clear();
-        let total: usize = parts.iter().map(|p| p.0.len()).sum();
-        self.indices.reserve(total);
-        let mut acc = 0usize;
-        for (idx, counts) in &parts {
-            for &c in counts {
-                acc += c as usize;
-                self.offsets.push(acc);
+        self.chunks.par_iter_mut().zip(self.bounds.par_chunks_mut(CSR_CHUNK)).enumerate().for_each(|(c, (idx, b))| {
+            idx.clear();
+            let start = c * CSR_CHUNK;
+            for (k, bq) in b.iter_mut().enumerate() {
+                let before = idx.len() as u32;
+                f(start + k, idx);
+                *bq = (before, idx.len() as u32);
             }
-            self.indices.extend_from_slice(idx);
-        }
+            // the doubling growth of a first build can leave up to half a
+            // buffer unused: give most of it back, keep some slack for the
+            // next build
+            if idx.capacity() > idx.len() + idx.len() / 2 {
+                idx.shrink_to(idx.len() + idx.len() / 8);
+            }
+        });
     }
 }
 
@@ -174,17 +172,20 @@ impl<const D: usize> CellGrid<D> {
 
     /// Re-bin the particles `range` of `positions`.
     pub fn rebuild(&mut self, positions: &[Vector<D>], range: std::ops::Range<usize>) {
-        self.entries.clear();
         let start = range.start;
+        // into the kept buffer: no allocation per rebuild
+        let mut entries = std::mem::take(&mut self.entries);
+        entries.clear();
         let this = &*self;
-        let new: Vec<(u64, u32)> = positions[range]
-            .par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
-            .enumerate()
-            .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32))
-            .collect();
-        self.entries = new;
-        self.entries.par_sort_unstable();
+        entries.par_extend(
+            positions[range]
+                .par_iter()
+                .with_min_len(crate::MIN_PAR_LEN)
+                .enumerate()
+                .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32)),
+        );
+        entries.par_sort_unstable();
+        self.entries = entries;
     }
 
     /// Append every binned particle j != `exclude` with |x - x_j| < radius.
