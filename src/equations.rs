@@ -27,6 +27,9 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     pub walls: bool,
     /// Monaghan artificial pressure is on (only for `effects`).
     pub tensile: bool,
+    /// Use the AVX build of the pair loop when the CPU has AVX (see
+    /// `particle_avx`); false forces the generic x86-64 code (tests).
+    pub simd: bool,
 }
 
 /// Pair-loop inputs of one particle. Besides the state it carries the
@@ -84,6 +87,35 @@ struct Consts {
 }
 
 impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> FluidRatesPass<D, F, VISC, ENERGY, KGC> {
+    /// The pair loop compiled with AVX enabled, chosen at run time, so the
+    /// wheel still runs on generic x86-64. Performance: the loop keeps more
+    /// values live than SSE2's 16 registers hold; the VEX three-operand
+    /// encoding removes most of the register copies around the spills.
+    /// AVX only, no FMA: every operation rounds as in the generic build, so
+    /// results are bitwise identical on any machine (tested).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn particle_avx(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    where
+        F: Flux<D>,
+    {
+        self.particle(ctx, k, pk, i)
+    }
+
+    #[inline(always)]
+    fn particle_dispatch(&self, avx: bool, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    where
+        F: Flux<D>,
+    {
+        #[cfg(target_arch = "x86_64")]
+        if avx {
+            // SAFETY: `avx` is true only when the CPU reports AVX (see `run`)
+            return unsafe { self.particle_avx(ctx, k, pk, i) };
+        }
+        let _ = avx;
+        self.particle(ctx, k, pk, i)
+    }
+
     #[inline(always)]
     fn particle(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
@@ -291,6 +323,10 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 };
             });
         }
+        #[cfg(target_arch = "x86_64")]
+        let avx = self.simd && std::arch::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
         let mut rates = std::mem::take(&mut ctx.rates);
         let this = &*self;
         let c = &*ctx;
@@ -301,7 +337,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
-                    let o = this.particle(c, &k, pk, i);
+                    let o = this.particle_dispatch(avx, c, &k, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
                     *de = o.de;
@@ -314,7 +350,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
                 .map(|(i, (dr, a))| {
-                    let o = this.particle(c, &k, pk, i);
+                    let o = this.particle_dispatch(avx, c, &k, pk, i);
                     *dr = o.drho;
                     *a = o.acc;
                     o.stats
@@ -344,5 +380,94 @@ impl<const D: usize> Pass<D> for GravityPass {
         let nf = ctx.particles.n_fluid;
         ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|a| *a += g);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+    use crate::riemann::{ClassicFlux, RiemannFlux};
+    use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
+    use crate::simulation::Simulation;
+
+    /// A small 2D dam break (column 12 x 24 particles in a tank with three
+    /// wall layers), stepped a little so that velocities are not zero.
+    fn stepped(formulation: Formulation, viscosity: Option<f64>) -> Simulation<2> {
+        let dx = 0.01;
+        let mut fluid = Vec::new();
+        for i in 0..12 {
+            for j in 0..24 {
+                fluid.push(Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx));
+            }
+        }
+        let mut walls = Vec::new();
+        for i in -3..43 {
+            for j in -3..30 {
+                if !(0..40).contains(&i) || j < 0 {
+                    walls.push(Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx));
+                }
+            }
+        }
+        let nf = fluid.len();
+        let physics = PhysicsConfig {
+            formulation,
+            artificial_viscosity: 0.1,
+            viscosity,
+            gravity: vec![0.0, -9.81],
+            sound_speed: Some(20.0),
+            tensile_correction: 0.2,
+            ..PhysicsConfig::default()
+        };
+        let scene = SceneConfig {
+            dx,
+            smoothing_ratio: 1.3,
+            kernel: KernelKind::WendlandC2,
+            rest_density: 1000.0,
+            fluid_velocities: vec![Vector::<2>::zeros(); nf],
+            fluid_densities: vec![1000.0; nf],
+            fluid_masses: vec![1000.0 * dx * dx; nf],
+            fluid_positions: fluid,
+            wall_positions: walls,
+            domain: None,
+            periodic: [false; 2],
+            physics,
+        };
+        let mut sim = Simulation::new(scene).unwrap();
+        for _ in 0..30 {
+            sim.step().unwrap();
+        }
+        sim
+    }
+
+    fn rates_bits<F: Flux<2>, const VISC: bool, const ENERGY: bool>(
+        flux: F,
+        simd: bool,
+        sim: &mut Simulation<2>,
+    ) -> Vec<u64> {
+        let mut pass =
+            FluidRatesPass::<2, F, VISC, ENERGY, false> { flux, packed: Vec::new(), walls: true, tensile: true, simd };
+        pass.run(&mut sim.ctx).unwrap();
+        let r = &sim.ctx.rates;
+        let mut bits: Vec<u64> = r.drho.iter().map(|v| v.to_bits()).collect();
+        bits.extend(r.acc.iter().flat_map(|a| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>()));
+        bits.extend(r.de.iter().map(|v| v.to_bits()));
+        bits
+    }
+
+    /// The AVX build of the pair loop (chosen at run time) gives bitwise the
+    /// rates of the generic x86-64 build.
+    #[test]
+    fn avx_and_generic_pair_loops_agree_bitwise() {
+        let mut sim = stepped(Formulation::Classic, None);
+        let generic = rates_bits::<_, false, false>(ClassicFlux, false, &mut sim);
+        let fast = rates_bits::<_, false, false>(ClassicFlux, true, &mut sim);
+        assert!(generic.iter().any(|&b| b != 0));
+        assert_eq!(generic, fast, "classic");
+        let mut sim = stepped(Formulation::Riemann, Some(1e-3));
+        let riemann = RiemannFlux { eta: Some(3.0) };
+        let generic = rates_bits::<_, true, false>(riemann, false, &mut sim);
+        let fast = rates_bits::<_, true, false>(riemann, true, &mut sim);
+        assert_eq!(generic, fast, "riemann with viscosity");
     }
 }

@@ -46,29 +46,45 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     kgc: bool,
 ) -> Box<dyn Pass<D>> {
     match (visc, energy, kgc) {
-        (false, false, false) => {
-            Box::new(FluidRatesPass::<D, F, false, false, false> { flux, walls, tensile, packed: Vec::new() })
-        }
-        (false, false, true) => {
-            Box::new(FluidRatesPass::<D, F, false, false, true> { flux, walls, tensile, packed: Vec::new() })
-        }
-        (false, true, false) => {
-            Box::new(FluidRatesPass::<D, F, false, true, false> { flux, walls, tensile, packed: Vec::new() })
-        }
+        (false, false, false) => Box::new(FluidRatesPass::<D, F, false, false, false> {
+            flux,
+            walls,
+            tensile,
+            simd: true,
+            packed: Vec::new(),
+        }),
+        (false, false, true) => Box::new(FluidRatesPass::<D, F, false, false, true> {
+            flux,
+            walls,
+            tensile,
+            simd: true,
+            packed: Vec::new(),
+        }),
+        (false, true, false) => Box::new(FluidRatesPass::<D, F, false, true, false> {
+            flux,
+            walls,
+            tensile,
+            simd: true,
+            packed: Vec::new(),
+        }),
         (false, true, true) => {
-            Box::new(FluidRatesPass::<D, F, false, true, true> { flux, walls, tensile, packed: Vec::new() })
+            Box::new(FluidRatesPass::<D, F, false, true, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
         }
-        (true, false, false) => {
-            Box::new(FluidRatesPass::<D, F, true, false, false> { flux, walls, tensile, packed: Vec::new() })
-        }
+        (true, false, false) => Box::new(FluidRatesPass::<D, F, true, false, false> {
+            flux,
+            walls,
+            tensile,
+            simd: true,
+            packed: Vec::new(),
+        }),
         (true, false, true) => {
-            Box::new(FluidRatesPass::<D, F, true, false, true> { flux, walls, tensile, packed: Vec::new() })
+            Box::new(FluidRatesPass::<D, F, true, false, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
         }
         (true, true, false) => {
-            Box::new(FluidRatesPass::<D, F, true, true, false> { flux, walls, tensile, packed: Vec::new() })
+            Box::new(FluidRatesPass::<D, F, true, true, false> { flux, walls, tensile, simd: true, packed: Vec::new() })
         }
         (true, true, true) => {
-            Box::new(FluidRatesPass::<D, F, true, true, true> { flux, walls, tensile, packed: Vec::new() })
+            Box::new(FluidRatesPass::<D, F, true, true, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
         }
     }
 }
@@ -76,6 +92,7 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
 pub struct Simulation<const D: usize> {
     pub ctx: Context<D>,
     pub pipeline: Pipeline<D>,
+    /// The scene's parameters; its particle arrays moved into `ctx.particles`.
     pub scene: SceneConfig<D>,
     start: StepStart<D>,
     pub dt: f64,
@@ -92,8 +109,9 @@ pub struct Simulation<const D: usize> {
 }
 
 impl<const D: usize> Simulation<D> {
-    pub fn new(scene: SceneConfig<D>) -> Result<Self, SimError> {
+    pub fn new(mut scene: SceneConfig<D>) -> Result<Self, SimError> {
         scene.validate()?;
+        let domain = scene.domain_geometry();
         let ph = &scene.physics;
         let dx = scene.dx;
         let h = scene.h();
@@ -104,13 +122,20 @@ impl<const D: usize> Simulation<D> {
         let nw = scene.wall_positions.len();
         let n = nf + nw;
 
-        let mut positions = scene.fluid_positions.clone();
+        // Memory: the particle arrays take the scene's buffers instead of
+        // copying them (the scene keeps only its parameters afterwards).
+        let mut positions = std::mem::take(&mut scene.fluid_positions);
+        positions.reserve_exact(nw);
         positions.extend_from_slice(&scene.wall_positions);
-        let mut velocities = scene.fluid_velocities.clone();
+        scene.wall_positions = Vec::new();
+        let mut velocities = std::mem::take(&mut scene.fluid_velocities);
+        velocities.reserve_exact(nw);
         velocities.resize(n, Vector::<D>::zeros());
-        let mut densities = scene.fluid_densities.clone();
+        let mut densities = std::mem::take(&mut scene.fluid_densities);
+        densities.reserve_exact(nw);
         densities.resize(n, scene.rest_density);
-        let mut masses = scene.fluid_masses.clone();
+        let mut masses = std::mem::take(&mut scene.fluid_masses);
+        masses.reserve_exact(nw);
         masses.resize(n, scene.rest_density * dx.powi(D as i32));
         let pressures: Vec<f64> = densities.iter().map(|&r| eos.pressure(r)).collect();
         let mut kinds = vec![FLUID; nf];
@@ -153,7 +178,6 @@ impl<const D: usize> Simulation<D> {
             hydrostatic_balance: ph.hydrostatic_balance && gravity.norm() > 0.0,
             tensile_correction: ph.tensile_correction,
         };
-        let domain = scene.domain_geometry();
         // Verlet skin of 15% of the support: lists are rebuilt every few steps
         let neighbours =
             NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, &particles.positions, nf);
