@@ -300,7 +300,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         {
             let (p, eos) = (&ctx.particles, &ctx.eos);
             let eps = prm.tensile_correction;
-            packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(k, q)| {
+            packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
                 let rho = p.densities[k];
                 let pr = p.pressures[k];
                 let p_rho2 = pr / (rho * rho);
@@ -378,7 +378,7 @@ impl<const D: usize> Pass<D> for GravityPass {
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let g = ctx.params.gravity;
         let nf = ctx.particles.n_fluid;
-        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|a| *a += g);
+        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a += g);
         Ok(())
     }
 }

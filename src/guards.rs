@@ -154,7 +154,7 @@ pub fn check<const D: usize>(
     let rho0 = ctx.eos.rest_density;
     let (imax, cmax) = p.densities[..nf]
         .par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .enumerate()
         .map(|(i, &r)| (i, (r / rho0 - 1.0).abs()))
         .reduce(

@@ -43,7 +43,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
         .reduce(
             || (usize::MAX, f64::INFINITY),
@@ -66,7 +66,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     if use_acc && !ctx.rates.acc.is_empty() {
         let (i, a_max) = ctx.rates.acc[..nf]
             .par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .map(|(i, a)| (i, a.norm()))
             .reduce(
@@ -160,7 +160,7 @@ impl<const D: usize> StepStart<D> {
         let p = &mut ctx.particles;
         (&mut p.positions[..nf], &mut p.velocities[..nf])
             .into_par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .for_each(|(i, (x, v))| {
                 *x = self.positions[i] + position_rate(v, &rates.xsph, i) * tau;
@@ -171,7 +171,7 @@ impl<const D: usize> StepStart<D> {
             });
         (&mut p.densities[..nf], &mut p.pressures[..nf])
             .into_par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .for_each(|(i, (rho, pr))| {
                 *rho = self.densities[i] + rates.drho[i] * tau;
@@ -180,7 +180,7 @@ impl<const D: usize> StepStart<D> {
         if !p.energies.is_empty() {
             p.energies[..nf]
                 .par_iter_mut()
-                .with_min_len(crate::MIN_PAR_LEN)
+                .with_min_len(crate::MIN_PAR_LEN_CHEAP)
                 .enumerate()
                 .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
         }
@@ -206,7 +206,7 @@ pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let p = &mut ctx.particles;
     p.velocities[..nf]
         .par_iter_mut()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .zip(&rates.acc[..nf])
         .for_each(|(v, a)| *v += a * tau);
 }
@@ -219,7 +219,7 @@ pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let p = &mut ctx.particles;
     (&mut p.densities[..nf], &mut p.pressures[..nf])
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .zip(&rates.drho[..nf])
         .for_each(|((rho, pr), dr)| {
             *rho += dr * tau;
@@ -228,7 +228,7 @@ pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     if !p.energies.is_empty() {
         p.energies[..nf]
             .par_iter_mut()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .zip(&rates.de[..nf])
             .for_each(|(e, de)| *e += de * tau);
     }
@@ -254,7 +254,7 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
     let p = &mut ctx.particles;
     (&mut p.positions[..nf], &p.velocities[..nf])
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .enumerate()
         .for_each(|(i, (x, v))| {
             *x += position_rate(v, &rates.xsph, i) * dt;
@@ -280,7 +280,7 @@ impl<const D: usize> crate::pipeline::Pass<D> for DampingPass {
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let keep = 1.0 - self.fraction;
-        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|v| *v *= keep);
+        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|v| *v *= keep);
         Ok(())
     }
 }

@@ -36,6 +36,15 @@
 /// same result for any split, so this only changes speed.
 pub const MIN_PAR_LEN: usize = 128;
 
+/// The same for loops that do O(1) work per particle (integration, the
+/// time step, gravity, packing, reductions). Performance: on a 2-core
+/// machine waking the other thread costs some 20-30 us, more than such a
+/// loop over a drop-sized scene (~1000 particles) takes on one thread; the
+/// per-pass profile of the paper's case showed gravity alone at 29 us per
+/// call. Larger scenes still split into many tasks. Results do not depend
+/// on the split.
+pub const MIN_PAR_LEN_CHEAP: usize = 4096;
+
 pub mod corrections;
 pub mod diagnostics;
 pub mod eos;

@@ -180,7 +180,7 @@ impl<const D: usize> CellGrid<D> {
         entries.par_extend(
             positions[range]
                 .par_iter()
-                .with_min_len(crate::MIN_PAR_LEN)
+                .with_min_len(crate::MIN_PAR_LEN_CHEAP)
                 .enumerate()
                 .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32)),
         );
@@ -303,7 +303,7 @@ impl<const D: usize> NeighbourLists<D> {
         let (dom, r) = (&self.domain, &self.reference);
         positions[..n_fluid]
             .par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .zip(&r[..n_fluid])
             .map(|(x, x0)| dom.displacement(x, x0).norm_squared())
             .reduce(|| 0.0, f64::max)

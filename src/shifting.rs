@@ -84,14 +84,16 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let shift = &self.shift;
         let dom = ctx.neighbours.domain;
         let periodic = dom.any_periodic();
-        ctx.particles.positions[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, x)| {
-            for k in 0..D {
-                x[k] += shift[i * D + k];
-            }
-            if periodic {
-                dom.wrap(x);
-            }
-        });
+        ctx.particles.positions[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(
+            |(i, x)| {
+                for k in 0..D {
+                    x[k] += shift[i * D + k];
+                }
+                if periodic {
+                    dom.wrap(x);
+                }
+            },
+        );
         Ok(())
     }
 }
