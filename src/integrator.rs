@@ -43,7 +43,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
         .reduce(
             || (usize::MAX, f64::INFINITY),
@@ -66,7 +66,7 @@ pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> Time
     if use_acc && !ctx.rates.acc.is_empty() {
         let (i, a_max) = ctx.rates.acc[..nf]
             .par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .map(|(i, a)| (i, a.norm()))
             .reduce(
@@ -130,22 +130,22 @@ impl<const D: usize> StepStart<D> {
     pub fn save(&mut self, ctx: &Context<D>) {
         let p = &ctx.particles;
         let nf = p.n_fluid;
-        self.positions.copy_from_slice(&p.positions[..nf]);
-        self.velocities.copy_from_slice(&p.velocities[..nf]);
-        self.densities.copy_from_slice(&p.densities);
-        self.pressures.copy_from_slice(&p.pressures);
-        self.energies.copy_from_slice(&p.energies);
+        par_copy(&mut self.positions, &p.positions[..nf]);
+        par_copy(&mut self.velocities, &p.velocities[..nf]);
+        par_copy(&mut self.densities, &p.densities);
+        par_copy(&mut self.pressures, &p.pressures);
+        par_copy(&mut self.energies, &p.energies);
     }
 
     /// Put the saved state back, in place (numpy views stay valid).
     pub fn restore(&self, ctx: &mut Context<D>) {
         let p = &mut ctx.particles;
         let nf = p.n_fluid;
-        p.positions[..nf].copy_from_slice(&self.positions);
-        p.velocities[..nf].copy_from_slice(&self.velocities);
-        p.densities.copy_from_slice(&self.densities);
-        p.pressures.copy_from_slice(&self.pressures);
-        p.energies.copy_from_slice(&self.energies);
+        par_copy(&mut p.positions[..nf], &self.positions);
+        par_copy(&mut p.velocities[..nf], &self.velocities);
+        par_copy(&mut p.densities, &self.densities);
+        par_copy(&mut p.pressures, &self.pressures);
+        par_copy(&mut p.energies, &self.energies);
     }
 
     /// S = S^n + tau R(current), then p = p(rho). The position rate uses
@@ -160,7 +160,7 @@ impl<const D: usize> StepStart<D> {
         let p = &mut ctx.particles;
         (&mut p.positions[..nf], &mut p.velocities[..nf])
             .into_par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .for_each(|(i, (x, v))| {
                 *x = self.positions[i] + position_rate(v, &rates.xsph, i) * tau;
@@ -171,7 +171,7 @@ impl<const D: usize> StepStart<D> {
             });
         (&mut p.densities[..nf], &mut p.pressures[..nf])
             .into_par_iter()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .enumerate()
             .for_each(|(i, (rho, pr))| {
                 *rho = self.densities[i] + rates.drho[i] * tau;
@@ -180,10 +180,22 @@ impl<const D: usize> StepStart<D> {
         if !p.energies.is_empty() {
             p.energies[..nf]
                 .par_iter_mut()
-                .with_min_len(crate::MIN_PAR_LEN)
+                .with_min_len(crate::MIN_PAR_LEN_CHEAP)
                 .enumerate()
                 .for_each(|(i, e)| *e = self.energies[i] + rates.de[i] * tau);
         }
+    }
+}
+
+/// `dst.copy_from_slice(src)`, split over the threads for large arrays.
+/// Performance: the state save at every step was a serial memcpy of the
+/// whole state, which limits the 2-thread speed-up (Amdahl).
+fn par_copy<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
+    const CHUNK: usize = 1 << 14;
+    if src.len() <= CHUNK {
+        dst.copy_from_slice(src);
+    } else {
+        dst.par_chunks_mut(CHUNK).zip(src.par_chunks(CHUNK)).for_each(|(d, s)| d.copy_from_slice(s));
     }
 }
 
@@ -194,7 +206,7 @@ pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let p = &mut ctx.particles;
     p.velocities[..nf]
         .par_iter_mut()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .zip(&rates.acc[..nf])
         .for_each(|(v, a)| *v += a * tau);
 }
@@ -207,7 +219,7 @@ pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     let p = &mut ctx.particles;
     (&mut p.densities[..nf], &mut p.pressures[..nf])
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .zip(&rates.drho[..nf])
         .for_each(|((rho, pr), dr)| {
             *rho += dr * tau;
@@ -216,7 +228,7 @@ pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
     if !p.energies.is_empty() {
         p.energies[..nf]
             .par_iter_mut()
-            .with_min_len(crate::MIN_PAR_LEN)
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
             .zip(&rates.de[..nf])
             .for_each(|(e, de)| *e += de * tau);
     }
@@ -242,7 +254,7 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
     let p = &mut ctx.particles;
     (&mut p.positions[..nf], &p.velocities[..nf])
         .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN)
+        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .enumerate()
         .for_each(|(i, (x, v))| {
             *x += position_rate(v, &rates.xsph, i) * dt;
@@ -268,7 +280,7 @@ impl<const D: usize> crate::pipeline::Pass<D> for DampingPass {
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let keep = 1.0 - self.fraction;
-        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).for_each(|v| *v *= keep);
+        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|v| *v *= keep);
         Ok(())
     }
 }
