@@ -186,7 +186,11 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             out.drho += m_j * fl.cont.dot(&g_tilde);
             out.acc -= g_bar * (m_j * (fl.press + pi + tc));
             if ENERGY {
-                out.de += m_j * (fl.press + pi) * fl.work.dot(&g_bar);
+                // the artificial pressure is a pair force like the pressure:
+                // its work is exchanged with e too (left out, it was the
+                // energy a drop impact gained: +1% of the impact kinetic
+                // energy by t* = 1, +9% with the gradient correction)
+                out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
             }
             if VISC {
                 let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);

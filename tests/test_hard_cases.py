@@ -32,21 +32,22 @@ def _run_impact(we=None, speed=None, t_star=3.0, resolution=16, **phys):
 
 @pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
 def test_fast_impacts_stay_finite_and_conserve_mass(case):
-    # the kernel-gradient correction is off here: with it on, the coarse
-    # impact gains about 9% of its kinetic energy by t* = 1 (measured; a
-    # known issue listed in the README), so the energy bound would fail
-    sim, masses, e0 = _run_impact(t_star=1.0, energy=True, gradient_correction=False, **case)
+    # the drop-impact defaults, gradient correction included
+    sim, masses, e0 = _run_impact(t_star=1.0, energy=True, **case)
     assert _finite(sim)
     assert np.array_equal(sim.masses, masses)  # mass bitwise constant
     fl = sim.fluid()
     # penetration guard would have raised; check no fluid below the wall surface by dx/2 too
     assert np.asarray(sim.positions)[fl][:, 1].min() > -0.5 * sim.scene.dx
-    # energy (kinetic + internal + gravity + IIF) must not grow beyond its start:
-    # every dissipative term moves energy into e or destroys it; 2% of the
-    # initial kinetic energy allows for the XSPH/Shepard/KGC terms, which are
-    # not exactly conservative (PHYSICS.md 5.3)
+    # energy (kinetic + internal + gravitational + IIF) must not grow beyond
+    # its start (gravity's work is inside it as the potential): every
+    # dissipative term moves energy into e or destroys it. 0.5% of the
+    # impact kinetic energy allows for XSPH and Shepard, which are not
+    # exactly conservative (PHYSICS.md 5.3); measured +0.15% (We 2000) and
+    # +0.10% (10 m/s). Before the artificial pressure's work was counted in
+    # e, these gained +15% and +12%.
     ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
-    assert sim.total_energy() <= e0 + 0.02 * ke0
+    assert sim.total_energy() <= e0 + 0.005 * ke0, (sim.total_energy() - e0) / ke0
 
 
 @pytest.mark.slow

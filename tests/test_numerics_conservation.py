@@ -75,6 +75,9 @@ ENERGY_CASES = {
     "riemann_limited": dict(),
     # KGC on: (5.2) and (5.3) share grad_bar, so E is still conserved
     "riemann_limited_kgc": dict(gradient_correction=True),
+    # Monaghan's artificial pressure is a pair force too: its work must go
+    # through e (it did not, and drop impacts gained up to 15% energy)
+    "riemann_kgc_artificial_pressure": dict(gradient_correction=True, tensile_correction=0.2),
     # the paper's full solver: strongly dissipative, all of it into e
     "riemann_unlimited": dict(riemann_limiter=False),
     # classical WCSPH with Monaghan's Pi (mandatory there, alpha = 0.05)
