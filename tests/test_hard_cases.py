@@ -53,8 +53,26 @@ def test_fast_impacts_stay_finite_and_conserve_mass(case):
 @pytest.mark.slow
 @pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
 def test_fast_impacts_to_t3_long(case):
+    """The issue's hard case in full: to t* = 3 at D/dx = 40 with the
+    defaults: finite, mass exact, no fluid through the wall."""
     sim, masses, e0 = _run_impact(t_star=3.0, resolution=40, energy=True, **case)
     assert _finite(sim) and np.array_equal(sim.masses, masses)
+    fl = sim.fluid()
+    assert np.asarray(sim.positions)[fl][:, 1].min() > -0.5 * sim.scene.dx
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
+def test_fast_impacts_to_t3_hold_their_energy_without_xsph(case):
+    """Energy to t* = 3 at D/dx = 40 with the defaults except XSPH (PHYSICS.md
+    11.8 states energy conservation for epsilon = 0): XSPH moves particles
+    with a smoothed velocity, so the potential energy changes without the
+    matching work (measured with XSPH 0.3: +2.7% of the impact kinetic
+    energy at We 2000, +0.9% at 10 m/s; without it -0.06%)."""
+    sim, masses, e0 = _run_impact(t_star=3.0, resolution=40, energy=True, xsph=0.0, **case)
+    fl = sim.fluid()
+    ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
+    assert sim.total_energy() <= e0 + 0.005 * ke0, (sim.total_energy() - e0) / ke0
 
 
 def _peer_dam_break(dx, physics):
@@ -225,3 +243,38 @@ def test_sessile_drop_with_gravity_long_run_short_version():
     # no drift of the centre of mass beyond a spacing, no particle escape
     assert abs(x[:, 0].mean() - x0[:, 0].mean()) < sc.dx
     assert np.linalg.norm(x - x.mean(axis=0), axis=1).max() < 3 * 1e-3
+
+
+def _interior_pressure_std(sim, sc):
+    n = sim.n_fluid
+    x = np.asarray(sim.positions)[:n]
+    p = np.asarray(sim.pressures)[:n]
+    c = x.mean(axis=0)
+    inner = np.linalg.norm(x - c, axis=1) < 0.5 * sc.meta.get("radius", 1e-3)
+    return float(np.std(p[inner]))
+
+
+@pytest.mark.slow
+def test_sessile_drop_with_gravity_20_capillary_times():
+    """Long run (issue 7): a drop at rest on the wall, gravity on, for 20
+    capillary times: the centre of mass stays within a spacing, no particle
+    escapes, nothing crosses the wall, and the interior pressure noise does
+    not grow (its std at the end at most twice the one after 2 capillary
+    times, once the start-up has settled)."""
+    sc = scenes.sessile_drop(radius=1e-3, dx=1e-3 / 6, gravity=(0.0, -9.81))
+    sim = Simulation(sc)
+    n = sim.n_fluid
+    t_cap = sc.meta["capillary_time"]
+    x0 = np.array(sim.positions[:n])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dropsph.StabilityWarning)
+        sim.run(2 * t_cap)
+        noise0 = _interior_pressure_std(sim, sc)
+        sim.run(20 * t_cap)
+    x = np.array(sim.positions[:n])
+    assert _finite(sim)
+    assert abs(x[:, 0].mean() - x0[:, 0].mean()) < sc.dx
+    assert np.linalg.norm(x - x.mean(axis=0), axis=1).max() < 3 * 1e-3
+    assert x[:, 1].min() > sc.meta.get("wall_surface", 0.0) - 0.5 * sc.dx
+    noise = _interior_pressure_std(sim, sc)
+    assert noise <= 2 * noise0, (noise0, noise)

@@ -110,9 +110,7 @@ def relax_sessile(requested, start, n=12, t_end=5.0):
     return out
 
 
-@pytest.mark.parametrize("theta", [60.0, 90.0, pytest.param(120.0, marks=pytest.mark.xfail(
-    strict=False, reason="known (README; issue 4 blocked): at s_fw/s_ff <= 0.37 a contact-line particle is pulled "
-                         "into the top wall layer within 0.5 tau_cap (StabilityError: wall penetration)"))])
+@pytest.mark.parametrize("theta", [60.0, 90.0, 120.0])
 def test_sessile_drop_reaches_the_requested_angle(theta):
     r = relax_sessile(theta, theta)
     assert r["error"] is None, r
@@ -120,7 +118,7 @@ def test_sessile_drop_reaches_the_requested_angle(theta):
     assert r["theta"] == pytest.approx(theta, abs=10.0), r
 
 
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): from a common 90 deg start the angle does not follow s_fw/s_ff (81.7, 81.4, penetration)')
+@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): from a common 90 deg start the angle only partly follows s_fw/s_ff (0.75, 0.5, 0.25 give 69.1, 91.1, 88.1 deg: the drop wets but does not dewet)')
 def test_angle_responds_to_the_wall_strength_from_a_common_start():
     runs = {t: relax_sessile(t, 90.0) for t in (60.0, 90.0, 120.0)}
     report = {t: (round(r["ratio"], 4), round(r["theta"], 1), r["error"]) for t, r in runs.items()}

@@ -791,8 +791,13 @@ def sessile_drop(
     centre = np.zeros(dim)
     centre[-1] = yc
     pts = pts[np.linalg.norm(pts - centre, axis=1) <= Rc]
+    # wall_pressure_floor = 0: the wall does not mirror the IIF drop's bulk
+    # tension here (unfloored, a contact-line particle sinks into the wall
+    # within 20 capillary times with gravity on, measured); adhesion comes
+    # from s_fw alone
     phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
-                                  contact_angle=contact_angle, gravity=(0.0,) * dim), overrides)
+                                  contact_angle=contact_angle, gravity=(0.0,) * dim, wall_pressure_floor=0.0),
+                    overrides)
     layers = wall_layers(smoothing_ratio)
     wall_half = half + 4 * radius
     n_half = int(math.ceil(wall_half / dx))
