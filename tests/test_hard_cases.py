@@ -229,22 +229,6 @@ def test_thin_jet_breaking_keeps_correction_finite():
     assert sim.diagnostics()["gradient_correction_blended"] > 0
 
 
-def test_sessile_drop_with_gravity_long_run_short_version():
-    sc = scenes.sessile_drop(radius=1e-3, dx=1e-3 / 6, gravity=(0.0, -9.81))
-    sim = Simulation(sc)
-    n = sim.n_fluid
-    t_cap = sc.meta["capillary_time"]
-    x0 = np.array(sim.positions[:n])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", dropsph.StabilityWarning)
-        sim.run(4 * t_cap)
-    x = np.array(sim.positions[:n])
-    assert _finite(sim)
-    # no drift of the centre of mass beyond a spacing, no particle escape
-    assert abs(x[:, 0].mean() - x0[:, 0].mean()) < sc.dx
-    assert np.linalg.norm(x - x.mean(axis=0), axis=1).max() < 3 * 1e-3
-
-
 def _interior_pressure_std(sim, sc):
     n = sim.n_fluid
     x = np.asarray(sim.positions)[:n]
@@ -254,6 +238,36 @@ def _interior_pressure_std(sim, sc):
     return float(np.std(p[inner]))
 
 
+def _sessile_long_run(t_caps):
+    """A 1 mm sessile drop with gravity run for ``t_caps`` capillary times:
+    the scene, the simulation, the initial fluid positions and the interior
+    pressure noise after 2 capillary times."""
+    sc = scenes.sessile_drop(radius=1e-3, dx=1e-3 / 6, gravity=(0.0, -9.81))
+    sim = Simulation(sc)
+    t_cap = sc.meta["capillary_time"]
+    x0 = np.array(sim.positions[:sim.n_fluid])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dropsph.StabilityWarning)
+        sim.run(2 * t_cap)
+        noise0 = _interior_pressure_std(sim, sc)
+        sim.run(t_caps * t_cap)
+    return sc, sim, x0, noise0
+
+
+def _assert_drop_held(sc, sim, x0):
+    x = np.array(sim.positions[:sim.n_fluid])
+    assert _finite(sim)
+    # no drift of the centre of mass beyond a spacing, no particle escape
+    assert abs(x[:, 0].mean() - x0[:, 0].mean()) < sc.dx
+    assert np.linalg.norm(x - x.mean(axis=0), axis=1).max() < 3 * 1e-3
+    return x
+
+
+def test_sessile_drop_with_gravity_long_run_short_version():
+    sc, sim, x0, _ = _sessile_long_run(4)
+    _assert_drop_held(sc, sim, x0)
+
+
 @pytest.mark.slow
 def test_sessile_drop_with_gravity_20_capillary_times():
     """Long run (issue 7): a drop at rest on the wall, gravity on, for 20
@@ -261,20 +275,20 @@ def test_sessile_drop_with_gravity_20_capillary_times():
     escapes, nothing crosses the wall, and the interior pressure noise does
     not grow (its std at the end at most twice the one after 2 capillary
     times, once the start-up has settled)."""
-    sc = scenes.sessile_drop(radius=1e-3, dx=1e-3 / 6, gravity=(0.0, -9.81))
-    sim = Simulation(sc)
-    n = sim.n_fluid
-    t_cap = sc.meta["capillary_time"]
-    x0 = np.array(sim.positions[:n])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", dropsph.StabilityWarning)
-        sim.run(2 * t_cap)
-        noise0 = _interior_pressure_std(sim, sc)
-        sim.run(20 * t_cap)
-    x = np.array(sim.positions[:n])
-    assert _finite(sim)
-    assert abs(x[:, 0].mean() - x0[:, 0].mean()) < sc.dx
-    assert np.linalg.norm(x - x.mean(axis=0), axis=1).max() < 3 * 1e-3
+    sc, sim, x0, noise0 = _sessile_long_run(20)
+    x = _assert_drop_held(sc, sim, x0)
     assert x[:, 1].min() > sc.meta.get("wall_surface", 0.0) - 0.5 * sc.dx
     noise = _interior_pressure_std(sim, sc)
     assert noise <= 2 * noise0, (noise0, noise)
+
+
+def test_drop_impact_sound_speed_keeps_mach_below_a_tenth():
+    """PHYSICS.md 3: c0 >= 10 U_max. The paper's 75 m/s for its own cases
+    (U = 2.9 and 3.6 m/s), raised to 10 U = 100 m/s for a 10 m/s impact; an
+    explicit sound_speed is kept."""
+    sigma, rho, D = 0.0728, 1000.0, 4.2e-3
+    for we, c0 in ((483.0, 75.0), (760.0, 75.0), (rho * 10.0**2 * D / sigma, 100.0)):
+        sc = scenes.drop_impact(we=we, resolution=8, relax=False)
+        assert sc.physics.sound_speed == pytest.approx(c0, rel=1e-12)
+        assert sc.meta["speed"] / sc.physics.sound_speed <= 0.1 + 1e-12
+    assert scenes.drop_impact(resolution=8, relax=False, sound_speed=50.0).physics.sound_speed == 50.0
