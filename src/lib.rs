@@ -15,7 +15,7 @@
 //! - [`equations`] the fused continuity/momentum/energy pair loop, gravity
 //! - [`viscosity`] Morris and Monaghan viscous terms
 //! - [`corrections`] Shepard density and kernel-gradient correction
-//! - [`surface_tension`] IIF surface tension and its calibration
+//! - [`surface_tension`] CSF (default) and IIF surface tension
 //! - [`walls`] Adami dummy-particle walls
 //! - [`xsph`] XSPH position correction
 //! - [`shifting`] particle shifting (optional, not in the paper)

@@ -37,7 +37,7 @@ pub struct Params<const D: usize> {
     pub av_alpha: f64,
     pub av_beta: f64,
     pub xsph: f64,
-    /// IIF strengths (0 when surface tension is off).
+    /// IIF strengths (0 unless the IIF model is on).
     pub s_ff: f64,
     pub s_fw: f64,
     /// Physical surface tension sigma (N/m), for the capillary time step.
@@ -123,6 +123,11 @@ pub struct Context<const D: usize> {
     pub rates: Rates<D>,
     /// Kernel-gradient correction matrices L_i (fluid only); empty if off.
     pub correction: Vec<Matrix<D>>,
+    /// CSF normals and curvatures (fluid only); empty unless CSF is on.
+    pub surface: crate::surface_tension::SurfaceFields<D>,
+    /// Virial pressure of a pairwise surface-tension model (fluid only);
+    /// empty unless one is on.
+    pub virial_pressure: Vec<f64>,
     /// Wall velocity seen by the no-slip viscous term, 2 v_w - v^_w;
     /// empty unless viscosity is on with no-slip walls.
     pub wall_velocity: Vec<Vector<D>>,

@@ -10,6 +10,7 @@ use crate::kernel::KernelKind;
 use crate::neighbours::{CellGrid, Domain};
 use crate::particles::Vector;
 use crate::pipeline::WallSlip;
+use crate::surface_tension::SurfaceTensionModel;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
@@ -54,6 +55,8 @@ pub struct PhysicsConfig {
     pub cfl: f64,
     /// sigma in N/m; None = no surface tension pass.
     pub surface_tension: Option<f64>,
+    /// The surface-tension model (used only when sigma is set).
+    pub surface_tension_model: SurfaceTensionModel,
     /// Equilibrium contact angle in degrees.
     pub contact_angle: f64,
     /// Expected peak speed, used only by the automatic sound speed.
@@ -100,6 +103,7 @@ impl Default for PhysicsConfig {
             sound_speed: None,
             cfl: 0.25,
             surface_tension: None,
+            surface_tension_model: SurfaceTensionModel::Csf,
             contact_angle: 90.0,
             reference_speed: None,
             wall_pressure_floor: None,
@@ -183,8 +187,11 @@ impl<const D: usize> SceneConfig<D> {
         c = c.max(10.0 * u);
         if let Some(sigma) = self.physics.surface_tension {
             let h = self.h();
-            let p_iif = if D == 2 { 3.3 * sigma / h } else { 1.62 * sigma / h };
-            c = c.max((p_iif / (self.rest_density * delta)).sqrt());
+            if self.physics.surface_tension_model == SurfaceTensionModel::IifPaper {
+                // the IIF's bulk virial pressure (docs/theory.md, "IIF")
+                let p_iif = if D == 2 { 3.3 * sigma / h } else { 1.62 * sigma / h };
+                c = c.max((p_iif / (self.rest_density * delta)).sqrt());
+            }
             c = c.max((sigma / (self.rest_density * 2.0 * h * delta)).sqrt());
         }
         if c > 0.0 && c.is_finite() {

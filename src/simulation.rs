@@ -14,7 +14,10 @@ use crate::particles::{Particles, Vector, FLUID, WALL};
 use crate::pipeline::{Context, Matrix, Params, Pass, Pipeline, Rates, WallSlip};
 use crate::riemann::{ClassicFlux, Flux, RiemannFlux};
 use crate::scene::{Formulation, IntegratorKind, SceneConfig};
-use crate::surface_tension::{calibration_factor, mean_field_strength, wall_ratio_for_angle, SurfaceTensionPass};
+use crate::surface_tension::{
+    calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
+    IifPass, SurfaceFields, SurfaceTensionModel,
+};
 use crate::walls::WallStatePass;
 use crate::xsph::{XsphForcePass, XsphPass};
 use std::time::Instant;
@@ -155,14 +158,34 @@ impl<const D: usize> Simulation<D> {
         let gravity = scene.gravity();
         let visc = ph.viscosity.is_some_and(|m| m > 0.0);
         let has_walls = nw > 0;
-        let (s_ff, s_fw, sigma) = match ph.surface_tension {
-            Some(sigma) if sigma > 0.0 => {
+        let sigma = ph.surface_tension.filter(|&s| s > 0.0).unwrap_or(0.0);
+        let model = (sigma > 0.0).then_some(ph.surface_tension_model);
+        let mut start_warnings = Vec::new();
+        let (s_ff, s_fw) = match model {
+            Some(SurfaceTensionModel::IifPaper) => {
                 let s0 = mean_field_strength(sigma, dx, h, D);
-                let s_ff = s0 * calibration_factor(scene.kernel, D, scene.smoothing_ratio);
-                (s_ff, s_ff * wall_ratio_for_angle(ph.contact_angle), sigma)
+                let kappa = match calibration_factor(scene.kernel, D, scene.smoothing_ratio) {
+                    Some(k) => k,
+                    None => {
+                        start_warnings.push(Warning {
+                            hazard: "calibration",
+                            step: 0,
+                            message: format!(
+                                "surface_tension_model 'iif_paper' has no calibration for kernel '{}', {}D,                                  h/dx = {}; using the mean-field strength (docs/calibration.md)",
+                                scene.kernel.name(),
+                                D,
+                                scene.smoothing_ratio
+                            ),
+                        });
+                        1.0
+                    }
+                };
+                let s_ff = s0 * kappa;
+                (s_ff, s_ff * wall_ratio_for_angle(ph.contact_angle))
             }
-            _ => (0.0, 0.0, 0.0),
+            _ => (0.0, 0.0),
         };
+        let csf = (model == Some(SurfaceTensionModel::Csf)).then(|| CsfParams::new(sigma, ph.contact_angle));
         let params = Params {
             dx,
             gravity,
@@ -194,10 +217,12 @@ impl<const D: usize> Simulation<D> {
         // the pipeline: only what the scene switches on
         let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
         if has_walls {
-            let pressure_floor = match (ph.wall_pressure_floor, ph.surface_tension) {
+            // the IIF's rest state is under tension, so its wall is not
+            // bounded; every other scene's wall never pulls on the fluid
+            let pressure_floor = match (ph.wall_pressure_floor, s_ff > 0.0) {
                 (Some(f), _) => f,
-                (None, Some(_)) => f64::NEG_INFINITY,
-                (None, None) => ph.background_pressure,
+                (None, true) => f64::NEG_INFINITY,
+                (None, false) => ph.background_pressure,
             };
             passes.push(Box::new(WallStatePass { no_slip_velocity, pressure_floor }));
         }
@@ -227,7 +252,11 @@ impl<const D: usize> Simulation<D> {
             passes.push(Box::new(GravityPass));
         }
         if s_ff > 0.0 {
-            passes.push(Box::new(SurfaceTensionPass));
+            passes.push(Box::new(IifPass));
+        }
+        if let Some(params) = csf {
+            passes.push(Box::new(CsfNormalPass { params }));
+            passes.push(Box::new(CsfCurvatureForcePass { params }));
         }
         if ph.xsph > 0.0 {
             match ph.formulation {
@@ -274,6 +303,8 @@ impl<const D: usize> Simulation<D> {
             params,
             rates,
             correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
+            surface: if csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
+            virial_pressure: if s_ff > 0.0 { vec![0.0; nf] } else { vec![] },
             wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),
@@ -293,7 +324,7 @@ impl<const D: usize> Simulation<D> {
             dt0_acoustic: ts.acoustic,
             guard_limits: GuardLimits::default(),
             guard_counters: GuardCounters::default(),
-            warnings: Vec::new(),
+            warnings: start_warnings,
             rates_valid: false,
         };
         // one evaluation so that wall pressures, rates and dt are meaningful at t = 0

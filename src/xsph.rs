@@ -238,6 +238,7 @@ mod tests {
             formulation: Formulation::Riemann,
             xsph: 0.3,
             surface_tension: Some(0.07),
+            surface_tension_model: crate::surface_tension::SurfaceTensionModel::IifPaper,
             xsph_energy_consistent: consistent,
             gravity: vec![0.0, -9.81],
             sound_speed: Some(20.0),

@@ -89,7 +89,7 @@ def test_engine_momentum_is_conserved_by_the_iif():
     to round-off, so the core applies f_ji = -f_ij."""
     import dropsph
 
-    sc = dropsph.scenes.static_drop(2, 1e-3, 1e-4, viscosity=0.0)
+    sc = dropsph.scenes.static_drop(2, 1e-3, 1e-4, viscosity=0.0, surface_tension_model="iif_paper")
     sim = dropsph.Simulation(sc)
     sim.step(50)
     nf = sim.n_fluid
@@ -105,11 +105,11 @@ def test_mean_field_strength_in_the_engine():
     """s_ff / s0 is the stored calibration factor; s_fw / s_ff follows the angle."""
     import dropsph
 
-    table = {(k, d, r): kappa for k, d, r, kappa in _core.iif_calibration()}
+    table = {(k, d, r): kappa for k, d, r, kappa, _slope in _core.iif_calibration()}
     sigma, dx = 0.0728, 1e-4
     ratios = []
     for angle in (60.0, 90.0, 120.0):
-        sc = dropsph.scenes.sessile_drop(2, 1e-3, dx, contact_angle=angle)
+        sc = dropsph.scenes.sessile_drop(2, 1e-3, dx, contact_angle=angle, surface_tension_model="iif_paper")
         s_ff, s_fw = dropsph.Simulation(sc).iif_strengths
         s0 = 31.5 * sigma * (1 / 1.3) ** 4  # PHYSICS.md 7.2, 2D, h = 1.3 dx
         assert s_ff == pytest.approx(s0 * table[("cubic", 2, 1.3)], rel=1e-12)

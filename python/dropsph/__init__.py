@@ -10,7 +10,7 @@ Quick start::
 
 from ._core import DivergenceError, SceneError, StabilityError, __version__, get_num_threads, set_num_threads
 from .scene import Physics, Scene
-from .simulation import CheckpointError, Simulation, StabilityWarning
+from .simulation import CalibrationWarning, CheckpointError, Simulation, StabilityWarning
 from . import scenes  # noqa: E402
 from . import analysis  # noqa: E402
 from . import io  # noqa: E402
@@ -24,6 +24,7 @@ __all__ = [
     "DivergenceError",
     "StabilityError",
     "StabilityWarning",
+    "CalibrationWarning",
     "CheckpointError",
     "set_num_threads",
     "get_num_threads",

@@ -37,6 +37,7 @@ PHYSICS_DEFAULTS: Dict[str, Any] = {
     "sound_speed": None,
     "cfl": 0.25,
     "surface_tension": None,
+    "surface_tension_model": "csf",
     "contact_angle": 90.0,
     "reference_speed": None,
     "wall_pressure_floor": None,
@@ -54,6 +55,7 @@ _CHOICES = {
     "formulation": ("riemann", "classic"),
     "wall_slip": ("no-slip", "free-slip"),
     "integrator": ("midpoint", "kdk", "pec"),
+    "surface_tension_model": ("csf", "iif_paper"),
 }
 _BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance", "xsph_energy_consistent")
 _OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity",
@@ -99,7 +101,17 @@ class Physics:
     cfl : float
         Courant number of the acoustic time-step limit.
     surface_tension : float or None
-        Physical surface tension sigma in N/m (IIF pass); None = off.
+        Physical surface tension sigma in N/m; None = off (no surface pass,
+        no surface fields).
+    surface_tension_model : {"csf", "iif_paper"}
+        How sigma acts. ``"csf"`` (default): continuum surface force for a
+        free surface (colour-gradient normal, reproducing-divergence
+        curvature, force -sigma kappa n, contact angle imposed on the normal
+        at the wall); it obeys Laplace's law and oscillates at Rayleigh's
+        period. ``"iif_paper"``: the paper's pairwise force (eq. 16) at
+        range 2h with its mean-field strength, kept to reproduce the paper;
+        its drops behave as a crystal (negative Laplace slope, no
+        oscillation; docs/calibration.md).
     contact_angle : float
         Equilibrium contact angle in degrees.
     reference_speed : float or None

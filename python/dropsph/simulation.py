@@ -26,6 +26,11 @@ class StabilityWarning(UserWarning):
     above 5 %, particles closer than 0.4 dx (PHYSICS.md 12)."""
 
 
+class CalibrationWarning(UserWarning):
+    """A pairwise surface-tension model has no measured calibration for the
+    scene's (kernel, dimension, h/dx) and uses its mean-field strength."""
+
+
 class CheckpointError(ValueError):
     """A checkpoint file is missing, corrupt, truncated or of another version."""
 
@@ -50,6 +55,7 @@ class Simulation:
             raise TypeError(f"scene: must be a dropsph.Scene, got {type(scene).__name__}")
         self.scene = scene
         self._engine = _core.Engine(**scene.engine_arguments())
+        self._emit_warnings()
         self._probes: Dict[str, Dict[str, Any]] = {}
         self._probe_interval: Optional[float] = None
         self._next_sample = 0.0
@@ -86,7 +92,9 @@ class Simulation:
         # one Python warning per hazard per call; the counts are in diagnostics()
         seen = set()
         for hazard, step, message in self._engine.take_warnings():
-            if hazard not in seen:
+            if hazard == "calibration":
+                warnings.warn(message, CalibrationWarning, stacklevel=3)
+            elif hazard not in seen:
                 seen.add(hazard)
                 warnings.warn(f"step {step}: {message}", StabilityWarning, stacklevel=3)
 
@@ -183,6 +191,18 @@ class Simulation:
     velocities = property(lambda self: self._engine.velocities, doc="(N, dim) velocities in m/s (read-only view).")
     densities = property(lambda self: self._engine.densities, doc="(N,) densities in kg/m^3 (read-only view).")
     pressures = property(lambda self: self._engine.pressures, doc="(N,) pressures in Pa (read-only view).")
+    virial_pressures = property(
+        lambda self: self._engine.virial_pressures,
+        doc="(n_fluid,) virial pressure of the pairwise surface-tension model in Pa, "
+            "sum_j x_ij . f_ij / (2 D V_i) (read-only view); None unless a pairwise model is on.")
+    curvatures = property(
+        lambda self: self._engine.curvatures,
+        doc="(n_fluid,) CSF curvature div(n^) in 1/m, zero inside the liquid (read-only view); "
+            "None unless the CSF model is on.")
+    surface_normals = property(
+        lambda self: self._engine.surface_normals,
+        doc="(n_fluid, dim) CSF colour-gradient normals in 1/m, pointing out of the liquid "
+            "(read-only view); None unless the CSF model is on.")
     masses = property(lambda self: self._engine.masses, doc="(N,) masses in kg (kg/m in 2D) (read-only view).")
     kinds = property(lambda self: self._engine.kinds, doc="(N,) uint8: 0 fluid, 1 wall (read-only view).")
     ids = property(lambda self: self._engine.ids, doc="(N,) stable uint64 particle ids (read-only view).")

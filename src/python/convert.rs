@@ -5,6 +5,7 @@ use crate::error::SimError;
 use crate::particles::Vector;
 use crate::pipeline::WallSlip;
 use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
+use crate::surface_tension::SurfaceTensionModel;
 use numpy::PyReadonlyArray2;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -79,6 +80,7 @@ pub const PHYSICS_KEYS: &[&str] = &[
     "sound_speed",
     "cfl",
     "surface_tension",
+    "surface_tension_model",
     "contact_angle",
     "reference_speed",
     "wall_pressure_floor",
@@ -166,6 +168,11 @@ pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
         p.cfl = v;
     }
     p.surface_tension = get(d, "surface_tension")?;
+    if let Some(m) = get::<String>(d, "surface_tension_model")? {
+        p.surface_tension_model = SurfaceTensionModel::parse(&m).ok_or_else(|| {
+            scene_err("surface_tension_model", format!("must be 'csf' or 'iif_paper', got '{m}'"))
+        })?;
+    }
     if let Some(v) = get(d, "contact_angle")? {
         p.contact_angle = v;
     }

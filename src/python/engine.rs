@@ -81,10 +81,11 @@ pub fn iif_force_law(r_over_h: f64) -> f64 {
     crate::surface_tension::force_law(r_over_h)
 }
 
-/// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa).
+/// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa,
+/// measured Laplace slope / sigma at kappa = 1).
 #[pyfunction]
-pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64)> {
-    crate::surface_tension::CALIBRATION.iter().map(|&(k, d, r, c)| (k.name(), d, r, c)).collect()
+pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64, f64)> {
+    crate::surface_tension::iif::CALIBRATION.iter().map(|&(k, d, r, c, m)| (k.name(), d, r, c, m)).collect()
 }
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
@@ -329,6 +330,35 @@ impl Engine {
         let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.pressures.as_ptr(), s.ctx.particles.pressures.len()));
         drop(e);
         view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+    /// Virial pressure of the pairwise surface-tension model (fluid only);
+    /// None unless one is on.
+    #[getter]
+    fn virial_pressures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.virial_pressure.as_ptr(), s.ctx.virial_pressure.len()));
+        drop(e);
+        (n > 0).then(|| view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+    }
+    /// CSF curvature kappa_i = div n^ in 1/m (fluid only); None unless CSF is on.
+    #[getter]
+    fn curvatures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        let e = slf.borrow();
+        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.surface.curvature.as_ptr(), s.ctx.surface.curvature.len()));
+        drop(e);
+        (n > 0).then(|| view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+    }
+    /// CSF colour-gradient normals n_i in 1/m (fluid only, pointing out of
+    /// the liquid); None unless CSF is on.
+    #[getter]
+    fn surface_normals<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
+        let e = slf.borrow();
+        let (ptr, n, d) = with_sim!(&e.inner, s => {
+            let v = &s.ctx.surface.normal;
+            (v.as_ptr() as *const f64, v.len(), v.first().map_or(0, |x| x.len()))
+        });
+        drop(e);
+        (n > 0).then(|| view2(slf, ptr, n, d))
     }
     #[getter]
     fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {

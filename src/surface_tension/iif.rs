@@ -1,5 +1,5 @@
-//! Inter-particle interaction force (IIF) surface tension, paper eqs. 15-16
-//! (PHYSICS.md section 7).
+//! Inter-particle interaction force (IIF) surface tension, the paper's
+//! eqs. 15-16 (docs/theory.md, "IIF").
 //!
 //! f_ij = s_ij F(r_ij/h) e_ij with F(R) = 1 - 57/48 R^2 + 45/96 R^3 on
 //! R <= 2: repulsive below R = 4/3, attractive up to the cut-off 2h. The
@@ -9,6 +9,7 @@
 use crate::kernel::KernelKind;
 use crate::particles::Vector;
 use crate::pipeline::{Context, Pass};
+use crate::error::SimError;
 use rayon::prelude::*;
 
 /// The force law F(R).
@@ -44,30 +45,27 @@ pub fn mean_field_strength(sigma: f64, dx: f64, h: f64, dim: usize) -> f64 {
     }
 }
 
-/// Calibration factor kappa = s_calibrated / s0 (PHYSICS.md 7.4), measured
-/// with `scripts/calibrate_iif.py` (Laplace-pressure fit of static drops,
-/// slope of p_in against 1/R). Values for other (kernel, dim, h/dx) fall
-/// back to the nearest measured h/dx of the same kernel and dimension.
-pub fn calibration_factor(kernel: KernelKind, dim: usize, h_over_dx: f64) -> f64 {
-    let table: &[(KernelKind, usize, f64, f64)] = CALIBRATION;
-    let mut best: Option<(f64, f64)> = None;
-    for &(k, d, hr, kappa) in table {
-        if k == kernel && d == dim {
-            let dist = (hr - h_over_dx).abs();
-            if best.is_none_or(|(bd, _)| dist < bd) {
-                best = Some((dist, kappa));
-            }
-        }
-    }
-    best.map(|b| b.1).unwrap_or(1.0)
+/// Calibration factor kappa = s / s0 of a measured (kernel, dim, h/dx)
+/// combination, or None if that combination was never measured; the
+/// caller then warns and uses the mean field (kappa = 1). The factors come
+/// from `scripts/calibrate_iif.py` (Laplace fit of static drops).
+pub fn calibration_factor(kernel: KernelKind, dim: usize, h_over_dx: f64) -> Option<f64> {
+    CALIBRATION
+        .iter()
+        .find(|&&(k, d, hr, _, _)| k == kernel && d == dim && (hr - h_over_dx).abs() < 1e-9)
+        .map(|&(_, _, _, kappa, _)| kappa)
 }
 
-/// (kernel, dim, h/dx, kappa). See `calibration_factor`.
-pub const CALIBRATION: &[(KernelKind, usize, f64, f64)] = &[
-    (KernelKind::CubicSpline, 2, 1.3, 1.0),
-    (KernelKind::WendlandC2, 2, 1.3, 1.0),
-    (KernelKind::CubicSpline, 3, 1.3, 1.0),
-    (KernelKind::WendlandC2, 3, 1.3, 1.0),
+/// (kernel, dim, h/dx, kappa, measured Laplace slope / sigma at kappa = 1).
+/// The measured slope of eq. 16 at h is negative in every combination, so
+/// no kappa > 0 can calibrate it: the paper's model keeps the mean-field
+/// strength (kappa = 1) and the measured slope is recorded beside it
+/// (docs/calibration.md).
+pub const CALIBRATION: &[(KernelKind, usize, f64, f64, f64)] = &[
+    (KernelKind::CubicSpline, 2, 1.3, 1.0, -8.2),
+    (KernelKind::WendlandC2, 2, 1.3, 1.0, -8.2),
+    (KernelKind::CubicSpline, 3, 1.3, 1.0, -1.6),
+    (KernelKind::WendlandC2, 3, 1.3, 1.0, -1.6),
 ];
 
 /// Contact-angle calibration: measured (s_fw/s_ff, theta in degrees)
@@ -92,17 +90,20 @@ pub fn wall_ratio_for_angle(theta_deg: f64) -> f64 {
     0.5 * (1.0 + theta_deg.to_radians().cos())
 }
 
-/// The IIF pass: adds sum_j f_ij / m_i to the acceleration.
-pub struct SurfaceTensionPass;
+/// The IIF pass: adds sum_j f_ij / m_i to the acceleration, and writes
+/// each fluid particle's virial pressure p_vir,i = sum_j x_ij . f_ij /
+/// (2 D V_i), the bulk stress the pair force carries (positive when the
+/// pairs push apart).
+pub struct IifPass;
 
-impl<const D: usize> Pass<D> for SurfaceTensionPass {
+impl<const D: usize> Pass<D> for IifPass {
     fn name(&self) -> &'static str {
         "surface_tension"
     }
     fn effects(&self) -> Vec<&'static str> {
-        vec!["surface_tension"]
+        vec!["surface_tension", "virial_pressure"]
     }
-    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
         let nf = ctx.particles.n_fluid;
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
@@ -112,11 +113,14 @@ impl<const D: usize> Pass<D> for SurfaceTensionPass {
         let force_on = |i: usize| {
             let xi = p.positions[i];
             let mut f = Vector::<D>::zeros();
+            let mut virial = 0.0;
             for &j in nl.fluid_fluid.row(i) {
                 let x_ij = nl.domain.displacement(&xi, &p.positions[j as usize]);
                 let r = x_ij.norm();
                 if r > min_r {
-                    f += x_ij * (s_ff * force_law(r * inv_h) / r);
+                    let s = s_ff * force_law(r * inv_h);
+                    f += x_ij * (s / r);
+                    virial += s * r;
                 }
             }
             if s_fw != 0.0 {
@@ -124,17 +128,25 @@ impl<const D: usize> Pass<D> for SurfaceTensionPass {
                     let x_ij = nl.domain.displacement(&xi, &p.positions[w as usize]);
                     let r = x_ij.norm();
                     if r > min_r {
-                        f += x_ij * (s_fw * force_law(r * inv_h) / r);
+                        let s = s_fw * force_law(r * inv_h);
+                        f += x_ij * (s / r);
+                        virial += s * r;
                     }
                 }
             }
-            f
+            (f, virial)
         };
+        let virial_scale = 1.0 / (2.0 * D as f64);
         let rates = &mut ctx.rates;
+        let virial = &mut ctx.virial_pressure;
         if rates.conservative.is_empty() {
-            rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, a)| {
-                *a += force_on(i) / p.masses[i];
-            });
+            rates.acc[..nf].par_iter_mut().zip(&mut virial[..nf]).with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(
+                |(i, (a, pv))| {
+                    let (f, v) = force_on(i);
+                    *a += f / p.masses[i];
+                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
+                },
+            );
         } else {
             // the energy-consistent XSPH pass needs the conservative force
             // F_i = f_i + m_i g on its own
@@ -142,12 +154,14 @@ impl<const D: usize> Pass<D> for SurfaceTensionPass {
             rates.acc[..nf]
                 .par_iter_mut()
                 .zip(&mut rates.conservative[..nf])
+                .zip(&mut virial[..nf])
                 .with_min_len(crate::MIN_PAR_LEN)
                 .enumerate()
-                .for_each(|(i, (a, c))| {
-                    let f = force_on(i);
+                .for_each(|(i, ((a, c), pv))| {
+                    let (f, v) = force_on(i);
                     *a += f / p.masses[i];
                     *c = f + g * p.masses[i];
+                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
                 });
         }
         Ok(())

@@ -1,0 +1,252 @@
+//! Continuum surface force (CSF) for a free surface with wetting
+//! (docs/theory.md, "CSF"), after Brackbill, Kothe & Zemach 1992 and, for
+//! single-phase free-surface SPH with walls, Breinlinger et al. 2013.
+//!
+//! Two passes, both only in pipelines with `surface_tension_model = "csf"`:
+//!
+//! 1. [`CsfNormalPass`]: the colour gradient n_i = -sum_j V_j grad_i W_ij
+//!    over fluid and wall neighbours (the wall counts as liquid, so a wetted
+//!    wall is not a free surface). It points out of the liquid, has
+//!    |n| ~ 1/h at the free surface and ~0 inside. Where |n| h > [`RELIABLE`]
+//!    the unit normal n^ is kept, elsewhere it is zero. Within the support
+//!    of a wall, n^ is turned to the contact angle theta:
+//!    n^ = m^ cos(theta) + t^ sin(theta), with m^ the wall normal (out of
+//!    the wall) and t^ the wall tangent that points away from the liquid.
+//! 2. [`CsfCurvatureForcePass`]: the curvature kappa_i = div n^ over
+//!    neighbours with a reliable normal, by the renormalised divergence of
+//!    Adami, Hu & Adams 2010 restricted to the surface's tangent plane:
+//!    kappa_i = (D-1) sum_j (n^_j - n^_i).grad_i W_ij V_j
+//!              / sum_j V_j r_ij |grad_i W_ij| (1 - (e_ij.n^_i)^2).
+//!    The neighbours with a reliable normal form a band a few rows thick
+//!    along the surface, so Adami's isotropic denominator
+//!    D sum_j V_j r_ij |grad W| overweights the tangential derivative by up
+//!    to D/(D-1) (kappa R = 2.07 for a 2D disc at R/dx = 15, measured).
+//!    Since n^ is a unit normal, div n^ is its tangential divergence alone,
+//!    and normalising by the tangential moment makes it exact for a circle
+//!    (1/R) and a sphere (2/R) whatever the band's thickness. The particles
+//!    sit half a spacing inside the surface they represent (a drop of
+//!    radius R has its last row at R - dx/2), so the curvature is carried
+//!    out to the surface, kappa_s = kappa / (1 + kappa dx / (2 (D-1))); without
+//!    this the Laplace pressure is high by dx/(2R) (+7% at R/dx = 8,
+//!    measured). Then the acceleration a_i += -2 sigma kappa_s |n_i| n^_i / rho_i.
+//!
+//! The factor 2: only the liquid carries particles, so across a free
+//! surface the colour gradient integrates to 1/2 instead of 1 (the smoothed
+//! colour falls from 1 to 1/2 at the last particle row). Equivalently, a
+//! uniform interior pressure p pushes a surface particle outwards with
+//! 2 p n_i / rho_i through the truncated pressure sum (p_i + p_j ~ 2p); the
+//! force above balances it exactly when p = sigma kappa, Laplace's law,
+//! particle by particle and independent of the lattice.
+
+use crate::error::SimError;
+use crate::particles::Vector;
+use crate::pipeline::{Context, Pass};
+use rayon::prelude::*;
+
+/// |n| h above which a normal counts as reliable (Morris 2000 uses 0.01 to
+/// 0.1 of 1/h), and above which it has full weight in the curvature. On a
+/// relaxed drop the last particle row has |n| h of 0.6 to 0.8, the next
+/// one 0.05 to 0.1. A particle that the flow exposes crosses the band
+/// gradually, so its still-noisy normal enters the curvature of its
+/// neighbours gradually (a hard cut made the curvature of the surface row
+/// jump and drove the surface into disorder, measured).
+pub const RELIABLE: f64 = 0.1;
+pub const FULL_WEIGHT: f64 = 0.3;
+
+/// Weight of a normal of strength |n| h in the curvature sums.
+#[inline]
+pub fn normal_weight(n_h: f64) -> f64 {
+    let s = ((n_h - RELIABLE) / (FULL_WEIGHT - RELIABLE)).clamp(0.0, 1.0);
+    s * s * (3.0 - 2.0 * s)
+}
+
+/// The curvature is bounded by D / h: a radius below h is not resolved,
+/// and the bound keeps an isolated splash droplet of a few particles from
+/// receiving an unbounded force.
+const CURVATURE_BOUND: f64 = 1.0;
+
+/// Per-particle surface fields of the CSF model (fluid particles only;
+/// empty unless CSF is on).
+#[derive(Clone, Debug, Default)]
+pub struct SurfaceFields<const D: usize> {
+    /// Colour gradient n_i (1/m), pointing out of the liquid.
+    pub normal: Vec<Vector<D>>,
+    /// Unit normal used for the curvature, turned to the contact angle near
+    /// a wall; zero where the normal is not reliable.
+    pub unit_normal: Vec<Vector<D>>,
+    /// Curvature kappa_s of the surface at particle i (1/m), positive on a
+    /// convex drop; zero where the normal is not reliable.
+    pub curvature: Vec<f64>,
+    /// Weight of the normal in the curvature sums, in [0, 1] ([`normal_weight`]).
+    pub weight: Vec<f64>,
+}
+
+impl<const D: usize> SurfaceFields<D> {
+    pub fn new(n_fluid: usize) -> Self {
+        Self {
+            normal: vec![Vector::<D>::zeros(); n_fluid],
+            unit_normal: vec![Vector::<D>::zeros(); n_fluid],
+            curvature: vec![0.0; n_fluid],
+            weight: vec![0.0; n_fluid],
+        }
+    }
+}
+
+/// The physical numbers of the CSF model.
+#[derive(Clone, Copy, Debug)]
+pub struct CsfParams {
+    /// sigma in N/m.
+    pub sigma: f64,
+    /// cos and sin of the equilibrium contact angle.
+    pub cos_theta: f64,
+    pub sin_theta: f64,
+}
+
+impl CsfParams {
+    pub fn new(sigma: f64, contact_angle_deg: f64) -> Self {
+        let t = contact_angle_deg.to_radians();
+        Self { sigma, cos_theta: t.cos(), sin_theta: t.sin() }
+    }
+}
+
+/// Pass 1: colour-gradient normals, reliability, contact angle.
+pub struct CsfNormalPass {
+    pub params: CsfParams,
+}
+
+impl<const D: usize> Pass<D> for CsfNormalPass {
+    fn name(&self) -> &'static str {
+        "surface_normal"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["surface_tension", "surface_normal", "contact_angle"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
+        let nf = ctx.particles.n_fluid;
+        let p = &ctx.particles;
+        let nl = &ctx.neighbours;
+        let kernel = &ctx.kernel;
+        let h = kernel.h;
+        let support2 = kernel.support() * kernel.support();
+        let min_r = 1e-6 * h;
+        let rest = ctx.eos.rest_density;
+        let (cos_t, sin_t) = (self.params.cos_theta, self.params.sin_theta);
+        let fields = &mut ctx.surface;
+        fields.normal[..nf]
+            .par_iter_mut()
+            .zip(&mut fields.unit_normal[..nf])
+            .zip(&mut fields.weight[..nf])
+            .with_min_len(crate::MIN_PAR_LEN)
+            .enumerate()
+            .for_each(|(i, ((n_out, u_out), w_out))| {
+                let xi = p.positions[i];
+                let mut n = Vector::<D>::zeros();
+                for &j in nl.fluid_fluid.row(i) {
+                    let j = j as usize;
+                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let r2 = x_ij.norm_squared();
+                    if r2 < support2 && r2 > min_r * min_r {
+                        n -= x_ij * (kernel.dw_over_r(r2.sqrt()) * p.masses[j] / p.densities[j]);
+                    }
+                }
+                // -sum_w V_w grad_i W_iw points from the wall into the fluid
+                let mut wall = Vector::<D>::zeros();
+                for &w in nl.fluid_wall.row(i) {
+                    let w = w as usize;
+                    let x_iw = nl.domain.displacement(&xi, &p.positions[w]);
+                    let r2 = x_iw.norm_squared();
+                    if r2 < support2 && r2 > min_r * min_r {
+                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses[w] / rest);
+                    }
+                }
+                n += wall;
+                *n_out = n;
+                let norm = n.norm();
+                *w_out = normal_weight(norm * h);
+                *u_out = if norm * h > RELIABLE {
+                    let mut u = n / norm;
+                    let wall_norm = wall.norm();
+                    if wall_norm * h > RELIABLE {
+                        let m = wall / wall_norm;
+                        let t = u - m * u.dot(&m);
+                        let t_norm = t.norm();
+                        if t_norm > 1e-6 {
+                            u = m * cos_t + t * (sin_t / t_norm);
+                        }
+                    }
+                    u
+                } else {
+                    Vector::<D>::zeros()
+                };
+            });
+        Ok(())
+    }
+}
+
+/// Pass 2: curvature and the surface force.
+pub struct CsfCurvatureForcePass {
+    pub params: CsfParams,
+}
+
+impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
+    fn name(&self) -> &'static str {
+        "surface_force"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["surface_tension", "curvature"]
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
+        let nf = ctx.particles.n_fluid;
+        let p = &ctx.particles;
+        let nl = &ctx.neighbours;
+        let kernel = &ctx.kernel;
+        let h = kernel.h;
+        let support2 = kernel.support() * kernel.support();
+        let min_r = 1e-6 * h;
+        let kappa_max = CURVATURE_BOUND * D as f64 / h;
+        let two_sigma = 2.0 * self.params.sigma;
+        let half_dx_per_direction = 0.5 * ctx.params.dx / (D - 1) as f64;
+        let unit = &ctx.surface.unit_normal;
+        let normal = &ctx.surface.normal;
+        let weight = &ctx.surface.weight;
+        ctx.rates.acc[..nf]
+            .par_iter_mut()
+            .zip(&mut ctx.surface.curvature[..nf])
+            .with_min_len(crate::MIN_PAR_LEN)
+            .enumerate()
+            .for_each(|(i, (a, k_out))| {
+                let ui = unit[i];
+                if ui == Vector::<D>::zeros() {
+                    *k_out = 0.0;
+                    return;
+                }
+                let xi = p.positions[i];
+                let (mut num, mut den) = (0.0, 0.0);
+                for &j in nl.fluid_fluid.row(i) {
+                    let j = j as usize;
+                    let uj = unit[j];
+                    if weight[j] == 0.0 {
+                        continue;
+                    }
+                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let r2 = x_ij.norm_squared();
+                    if r2 < support2 && r2 > min_r * min_r {
+                        let dw_r = kernel.dw_over_r(r2.sqrt());
+                        let v_j = weight[j] * p.masses[j] / p.densities[j];
+                        // grad_i W_ij = x_ij dW/dr / r; the tangential
+                        // share of r_ij |grad_i W_ij| in the denominator
+                        let cos = x_ij.dot(&ui);
+                        num += (uj - ui).dot(&x_ij) * dw_r * v_j;
+                        den -= (r2 - cos * cos) * dw_r * v_j;
+                    }
+                }
+                let kappa_here =
+                    if den > 0.0 { ((D - 1) as f64 * num / den).clamp(-kappa_max, kappa_max) } else { 0.0 };
+                // the surface lies half a spacing beyond the last particle row
+                let kappa = kappa_here / (1.0 + kappa_here * half_dx_per_direction);
+                *k_out = kappa;
+                *a -= ui * (two_sigma * kappa * normal[i].norm() / p.densities[i]);
+            });
+        Ok(())
+    }
+}
