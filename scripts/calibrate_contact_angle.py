@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Measure theta(s_fw/s_ff) with 2D sessile drops (PHYSICS.md 7.5, 11.6).
+"""Measure theta(s_fw/s_ff) with 2D sessile drops (docs/theory.md §7.5, 11.6).
 
 The ratio s_fw/s_ff cannot be set directly: ``Physics(contact_angle=...)``
 is mapped to a ratio by the core (the mean-field law 0.5 (1 + cos theta)
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     ap.add_argument("--radius", type=float, default=1e-3, help="R in m")
     ap.add_argument("--kernel", default="cubic", choices=("cubic", "wendland"))
     ap.add_argument("--ratio", type=float, default=1.3, help="h/dx")
-    ap.add_argument("--t-end", type=float, default=5.0, help="relaxation in capillary times (PHYSICS.md 11.6: 5)")
+    ap.add_argument("--t-end", type=float, default=5.0, help="relaxation in capillary times (docs/theory.md section 11.6: 5)")
     ap.add_argument("--physics", default="{}", help="JSON of extra Physics options")
     ap.add_argument("--json", help="write the raw results here")
     ap.add_argument("-v", "--verbose", action="store_true")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Re-measure the IIF calibration factor kappa (PHYSICS.md 7.4).
+"""Re-measure the IIF calibration factor kappa (docs/theory.md §7.4).
 
 For each (kernel, dim, h/dx) static drops of several radii R = n dx are
 relaxed without gravity (mu = 0.01 Pa s) until t >= --t-min capillary times
@@ -9,7 +9,7 @@ the last capillary time) is fitted as
 
     p_in = p_inf + k sigma_num / R,        k = 1 (2D), 2 (3D)
 
-at a fixed dx, so the IIF bulk-pressure offset p_inf (PHYSICS.md 7.3, which
+at a fixed dx, so the IIF bulk-pressure offset p_inf (docs/theory.md §7.3, which
 scales with sigma/h) is the same for every radius and only the slope is
 used. The strengths are linear in kappa, so
 
@@ -60,7 +60,7 @@ DEFAULT_DX = {2: 5e-5, 3: 1e-4}
 
 
 def mean_field_strength(sigma: float, dx: float, h: float, dim: int) -> float:
-    """s0 of PHYSICS.md 7.2 (same formula as the core)."""
+    """s0 of docs/theory.md §7.2 (same formula as the core)."""
     ratio = dx / h
     if dim == 2:
         return 31.5 * sigma * ratio**4
@@ -253,7 +253,7 @@ def main(argv=None) -> int:
                       f"e_bulk = {ef['e_bulk']:.4e} J per particle, max residual = {ef['max_rel_residual']:.1%} "
                       f"of gamma S -> kappa_energy = {ef['kappa']:.4f}", flush=True)
                 results.append(res)
-    print("\n// CALIBRATION table lines (src/surface_tension.rs), Laplace route (PHYSICS.md 7.4):")
+    print("\n// CALIBRATION table lines (src/surface_tension.rs), Laplace route (docs/theory.md section 7.4):")
     for res in results:
         print(rust_line(res))
     print("// energy route (surface excess of the IIF + EOS energy of the same relaxed drops):")

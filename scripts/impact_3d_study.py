@@ -1,7 +1,7 @@
 """3D drop impact: beta_max against Clanet et al. 2004 and Laan et al. 2014.
 
 Runs the We sweep of the paper's water drop (D = 4.2 mm, Oh = 0.001808,
-PHYSICS.md 10.1) in 3D (sphere on a square wall patch) and, for comparison,
+docs/theory.md §10.1) in 3D (sphere on a square wall patch) and, for comparison,
 in 2D (the paper's planar drop, the main job's resolution), to the same
 t*; writes
 

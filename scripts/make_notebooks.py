@@ -30,7 +30,7 @@ def spread_factor_vs_weber() -> List[Cell]:
         ("md", """\
 # Spread factor against the Weber number
 
-A drop of water (D = 4.2 mm) hits a flat wall (PHYSICS.md section 10). For a
+A drop of water (D = 4.2 mm) hits a flat wall (docs/theory.md §10). For a
 few Weber numbers this notebook runs `dropsph.impact.run_impact` and compares
 
 * the spreading history D\\*(t\\*) with the kinematic law of Rioboo et al. (2002),
@@ -54,7 +54,7 @@ from dropsph.impact import DEFAULT_RESOLUTION
 # The test suite sets DROPSPH_NOTEBOOK_SMOKE=1 to run this notebook at a tiny
 # resolution; everything below follows from these variables.
 SMOKE = os.environ.get("DROPSPH_NOTEBOOK_SMOKE") == "1"
-RESOLUTION = 12 if SMOKE else DEFAULT_RESOLUTION   # D/dx (PHYSICS.md 10.2 recommends 80)
+RESOLUTION = 12 if SMOKE else DEFAULT_RESOLUTION   # D/dx (docs/theory.md §10.2 recommends 80)
 DIM = 2
 T_END = 0.4 if SMOKE else 5.0                      # t* at the end of each run
 WEBER = [100.0, 483.0, 1000.0] if SMOKE else [100.0, 250.0, 483.0, 760.0, 1000.0]

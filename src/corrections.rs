@@ -1,5 +1,5 @@
 //! Density and kernel-gradient corrections (paper eqs. 7-8 and 13-14,
-//! PHYSICS.md section 6).
+//! docs/theory.md §6).
 //!
 //! * Shepard re-initialisation, rho_i <- sum m_j W_ij / sum V_j W_ij with the
 //!   self term, every N steps (a post-step pass).
@@ -16,7 +16,7 @@ use crate::pipeline::{Context, Matrix, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
-/// Guard thresholds of PHYSICS.md 6.2.
+/// Guard thresholds of docs/theory.md §6.2.
 const BLEND_LO: f64 = 0.2;
 const BLEND_HI: f64 = 0.4;
 const MAX_INVERSE_NORM: f64 = 6.0;

@@ -1,4 +1,4 @@
-//! Run-time counters and the finite-value guard (PHYSICS.md section 12).
+//! Run-time counters and the finite-value guard (docs/theory.md §12).
 
 use crate::error::SimError;
 use crate::particles::Vector;
@@ -161,7 +161,7 @@ impl<const D: usize> FieldCheck<'_, D> {
     }
 }
 
-/// Pressure noise (PHYSICS.md 12, "pressure noise / checkerboard"): the
+/// Pressure noise (docs/theory.md §12, "pressure noise / checkerboard"): the
 /// standard deviation over the fluid of p_i - p~_i, where p~_i is the
 /// Shepard-smoothed pressure sum_j V_j p_j W_ij / sum_j V_j W_ij over the
 /// fluid neighbours and i itself (V = m / rho). A smooth field (hydrostatic,

@@ -1,5 +1,5 @@
 //! Tait (Cole) equation of state with gamma = 7 and no background pressure
-//! (PHYSICS.md section 3).
+//! (docs/theory.md §3).
 
 /// p(rho) = B[(rho/rho0)^7 - 1], B = rho0 c0^2 / 7.
 #[derive(Clone, Copy, Debug)]
@@ -9,7 +9,7 @@ pub struct Tait {
     /// Stiffness B.
     pub b: f64,
     /// Pressure added to every p(rho), used only by the Taylor-Green case
-    /// (PHYSICS.md 11.4) to keep its pressure positive; 0 everywhere else.
+    /// (docs/theory.md §11.4) to keep its pressure positive; 0 everywhere else.
     pub background_pressure: f64,
 }
 
@@ -36,7 +36,7 @@ impl Tait {
     }
 
     /// Inverse EOS rho(p); p is clamped at -0.9 B (returned flag true when
-    /// the clamp acted, so callers can count it, PHYSICS.md section 12).
+    /// the clamp acted, so callers can count it, docs/theory.md §12).
     #[inline]
     pub fn density(&self, p: f64) -> (f64, bool) {
         let pe = p - self.background_pressure;

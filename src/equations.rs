@@ -1,6 +1,6 @@
 //! The fused fluid pair loop: continuity, momentum (pressure flux,
 //! artificial and physical viscosity) and, when asked, internal energy
-//! (PHYSICS.md sections 5.1-5.4, paper eq. 3), plus the gravity pass.
+//! (docs/theory.md §5.1-5.4, paper eq. 3), plus the gravity pass.
 //!
 //! One gather loop per fluid particle walks its fluid and wall neighbours
 //! in list order and writes only its own rates, so sums are identical on

@@ -1,4 +1,4 @@
-//! Far-field freezing (PHYSICS.md 10.2 and 12, "far-field particles are
+//! Far-field freezing (docs/theory.md §10.2 and 12, "far-field particles are
 //! frozen and counted"): a fluid particle farther than a given radius from
 //! the origin is held at rest where it is.
 //!

@@ -1,4 +1,4 @@
-//! Run-time stability guards (PHYSICS.md section 12), checked after every
+//! Run-time stability guards (docs/theory.md §12), checked after every
 //! completed step: wall penetration, excess compression and the minimum
 //! pair distance. Each is one cheap pass over data the step already has
 //! (the neighbour lists of the last evaluation); each either records a
@@ -196,7 +196,7 @@ pub fn check<const D: usize>(
     }
 
     // coincident pairs (r < 1e-6 h): the rate loop skipped them (no 1/r
-    // blow-up) and counted them; say so (PHYSICS.md 12). With the default
+    // blow-up) and counted them; say so (docs/theory.md §12). With the default
     // limits the pair-distance error below fires for them as well.
     if stats.coincident > 0 {
         // the count covers fluid-fluid and fluid-wall pairs; the closest

@@ -1,4 +1,4 @@
-//! Time integration: explicit midpoint predictor-corrector (PHYSICS.md 9)
+//! Time integration: explicit midpoint predictor-corrector (docs/theory.md §9)
 //! and the adaptive time step with its four constraints.
 
 use crate::particles::Vector;
@@ -265,7 +265,7 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
 }
 
 /// Velocity damping v <- (1 - d) v after every step: relaxes a scene to
-/// rest before the run proper (PHYSICS.md 10.2 uses d = 0.02).
+/// rest before the run proper (docs/theory.md §10.2 uses d = 0.02).
 pub struct DampingPass {
     pub fraction: f64,
 }

@@ -1,4 +1,4 @@
-//! Smoothing kernels with support 2h (PHYSICS.md section 2).
+//! Smoothing kernels with support 2h (docs/theory.md §2).
 //!
 //! Both kernels are written in terms of q = r/h with the dimension-dependent
 //! normalisation alpha_D folded in once at construction, so the hot loops only

@@ -2,7 +2,7 @@
 //! tension, for drops hitting walls and other free-surface flows.
 //!
 //! Reproduces Su, Ma, Liu & Chang, Acta Phys. Sin. 62, 064702 (2013). The
-//! physics follows `PHYSICS.md` (the paper's equations, reconstructed); each
+//! physics follows docs/theory.md (the paper's equations, reconstructed); each
 //! module names the section and equations it implements. One source serves
 //! 2D and 3D through `const D: usize`. Nothing here depends on Python; the
 //! bindings live in `python/` behind the `python` feature.

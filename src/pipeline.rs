@@ -142,7 +142,7 @@ pub struct Context<const D: usize> {
 
 impl<const D: usize> Context<D> {
     /// Volume of wall particle w at rest (m_w / rho0), used by the
-    /// correction and Shepard sums (PHYSICS.md 6.1, 6.2).
+    /// correction and Shepard sums (docs/theory.md §6.1, 6.2).
     #[inline]
     pub fn wall_volume(&self, w: usize) -> f64 {
         self.particles.masses[w] / self.eos.rest_density

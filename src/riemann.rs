@@ -1,5 +1,5 @@
 //! Pair fluxes: the acoustic Riemann solver of the paper (eqs. 3-4,
-//! PHYSICS.md sections 4 and 5.1) and the classical WCSPH central flux
+//! docs/theory.md §4 and 5.1) and the classical WCSPH central flux
 //! (section 5.4).
 //!
 //! The flux is a type parameter of the fluid-rates pass: the pair loop is
@@ -112,7 +112,7 @@ pub fn star_state<const D: usize>(
 /// on the hydrostatic pressure gradient wherever the kernel support is
 /// truncated and the free surface of still water creeps upwards; with it
 /// still water is an exact steady state of the scheme ("well-balanced").
-/// Departure from PHYSICS.md 4, documented in the README.
+/// Departure from the paper, described in docs/theory.md §4.
 #[inline(always)]
 pub fn star_state_balanced<const D: usize>(
     i: &SideState<D>,
@@ -155,7 +155,7 @@ impl<const D: usize> Flux<D> for RiemannFlux {
     }
     #[inline(always)]
     fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D> {
-        // mirrored state v_R = 2 v_w - v_i with v_w = 0 (PHYSICS.md 8)
+        // mirrored state v_R = 2 v_w - v_i with v_w = 0 (docs/theory.md §8)
         -v_i
     }
     #[inline(always)]

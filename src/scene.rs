@@ -3,7 +3,7 @@
 //! Everything is checked here, before the first step, and each error names
 //! the field at fault (and the first offending particle). `build` then turns
 //! the switches into the pass pipeline: only what the scene asks for is in
-//! it (PHYSICS.md section 13 gives the defaults the Python layer fills in).
+//! it (docs/theory.md §13 gives the defaults the Python layer fills in).
 
 use crate::error::SimError;
 use crate::kernel::KernelKind;
@@ -50,7 +50,7 @@ pub struct PhysicsConfig {
     pub xsph: f64,
     /// Gravity vector (length = dim). All zero = no gravity pass.
     pub gravity: Vec<f64>,
-    /// c0 in m/s; None = chosen from the scene (PHYSICS.md 3).
+    /// c0 in m/s; None = chosen from the scene (docs/theory.md §3).
     pub sound_speed: Option<f64>,
     pub cfl: f64,
     /// sigma in N/m; None = no surface tension pass.
@@ -166,7 +166,7 @@ impl<const D: usize> SceneConfig<D> {
         }
     }
 
-    /// The automatic sound speed of PHYSICS.md 3 with delta = 0.01.
+    /// The automatic sound speed of docs/theory.md §3 with delta = 0.01.
     pub fn sound_speed(&self) -> Result<f64, SimError> {
         if let Some(c) = self.physics.sound_speed {
             return Ok(c);

@@ -1,5 +1,5 @@
 //! Viscous pair terms: Morris, Fox & Zhu 1997 laminar viscosity and
-//! Monaghan 1992 artificial viscosity (PHYSICS.md section 5.1).
+//! Monaghan 1992 artificial viscosity (docs/theory.md §5.1).
 
 use crate::particles::Vector;
 

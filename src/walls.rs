@@ -1,5 +1,5 @@
 //! Solid walls: fixed dummy particles with the pressure extrapolation of
-//! Adami, Hu & Adams 2012 (PHYSICS.md section 8).
+//! Adami, Hu & Adams 2012 (docs/theory.md §8).
 //!
 //! Each rate evaluation gives every wall particle a pressure extrapolated
 //! from its fluid neighbours, including the hydrostatic head, and the
@@ -16,7 +16,7 @@ pub struct WallStatePass {
     /// Lower bound of the wall pressure (Pa). Without IIF: p(rho0), so the
     /// wall never pulls (see `run`). With IIF the fluid's rest state is
     /// under tension (the EOS balances the IIF's bulk virial, about
-    /// -3 sigma/h in 2D, PHYSICS.md 7.3), and a wall that did not mirror it
+    /// -3 sigma/h in 2D, docs/theory.md §7.3), and a wall that did not mirror it
     /// would push the drop away: no bound (-inf), or the relaxed drop's
     /// interior pressure, so the wall mirrors the rest state's tension but
     /// not the extra suction of a receding contact line.

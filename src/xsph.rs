@@ -1,5 +1,5 @@
-//! XSPH position correction, paper eq. 3d as reconstructed (R4, PHYSICS.md
-//! 5.1 eq. 5.4): dx_i/dt = v_i + 2 eps sum_{j in fluid} V_j (v*_ij - v_i) W_ij
+//! XSPH position correction, paper eq. 3d as reconstructed (R4, docs/theory.md
+//! §5.1 eq. 5.4): dx_i/dt = v_i + 2 eps sum_{j in fluid} V_j (v*_ij - v_i) W_ij
 //! (Riemann) or Monaghan's eps sum V_j (v_j - v_i) W_ij (classic). Walls are
 //! excluded.
 
@@ -9,8 +9,8 @@ use crate::riemann::{Flux, SideState};
 use rayon::prelude::*;
 
 /// The pairs an XSPH sum takes: inside the kernel support (the Verlet lists
-/// keep a 15% skin beyond it) and not coincident (r >= 1e-6 h, PHYSICS.md
-/// 12). One rule for `XsphPass` and `XsphForcePass`, whose exact transpose
+/// keep a 15% skin beyond it) and not coincident (r >= 1e-6 h, docs/theory.md
+/// §12). One rule for `XsphPass` and `XsphForcePass`, whose exact transpose
 /// needs both to take the same pairs. `r2` is the squared distance.
 #[derive(Clone, Copy)]
 struct PairRange {

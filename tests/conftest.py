@@ -32,7 +32,7 @@ _dam_cache: dict = {}
 
 
 def run_dam_break(resolution: int = 20, **physics) -> dict:
-    """Run the 2D dam break of PHYSICS.md 11.5 (``scenes.dam_break``, column
+    """Run the 2D dam break of docs/theory.md §11.5 (``scenes.dam_break``, column
     a x 2a, tank 6a) at dx = a/resolution to T = t sqrt(2g/a) = 3.4 with the
     given physics overrides, and record the surge front.
 

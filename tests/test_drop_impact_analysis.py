@@ -1,4 +1,4 @@
-"""Drop-impact post-processing on synthetic data (PHYSICS.md 10.3): the
+"""Drop-impact post-processing on synthetic data (docs/theory.md §10.3): the
 spread factor and the Shepard pressure probes."""
 
 import math
@@ -56,7 +56,7 @@ def test_droplet_above_the_band_is_ignored():
     flying = lamella(11 * DX, 40 * DX, rows=(1.6, 2.5))  # contiguous in x, but above the 1.5 dx band
     d = analysis.spread_factor(positions=np.concatenate([main, flying]), dx=DX, diameter=D)
     assert d == pytest.approx(21 * DX / D, rel=1e-12)
-    # the band is a parameter (sensitivity study, PHYSICS.md 10.3)
+    # the band is a parameter (sensitivity study, docs/theory.md §10.3)
     d_wide = analysis.spread_factor(positions=np.concatenate([main, flying]), dx=DX, diameter=D, band=2.0)
     assert d_wide == pytest.approx(51 * DX / D, rel=1e-12)
 
@@ -99,7 +99,7 @@ def test_rioboo_helpers():
     assert dev["n"] == int(np.sum((t >= 0.05) & (t <= 0.3)))
     assert math.isnan(analysis.rioboo_deviation(t, t, window=(2.0, 3.0))["max_abs"])
     c = analysis.beta_max_correlations(483)
-    # PHYSICS.md 10.1 table
+    # docs/theory.md §10.1 table
     assert c["clanet"] == pytest.approx(4.22, abs=0.005)
     assert c["laan"] == pytest.approx(4.79, abs=0.005)
     assert c["pasandideh_fard"] == pytest.approx(4.91, abs=0.005)

@@ -1,4 +1,4 @@
-"""A coarse 2D drop impact end to end (PHYSICS.md 10.4 acceptance, at coarse
+"""A coarse 2D drop impact end to end (docs/theory.md §10.4 acceptance, at coarse
 resolution): no NaN, no wall penetration, early spreading on Rioboo's law,
 faster spreading at the higher Weber number, sensible pressure monitors."""
 
@@ -10,7 +10,7 @@ import pytest
 from dropsph import analysis
 from dropsph.impact import run_impact
 
-RESOLUTION = 30  # D/dx; PHYSICS.md recommends 80 for converged results
+RESOLUTION = 30  # D/dx; docs/theory.md §10.2 recommends 80 for converged results
 T_END = 1.0
 
 
@@ -27,7 +27,7 @@ def test_runs_to_t1_without_nan_or_penetration(runs, we):
     assert r.nonfinite_samples == 0
     for s in r.snapshots:
         assert np.all(np.isfinite(s["positions"])) and np.all(np.isfinite(s["pressures"]))
-    # PHYSICS.md 12: penetration is any fluid below y_s - 0.5 dx
+    # docs/theory.md §12: penetration is any fluid below y_s - 0.5 dx
     assert r.min_height_dx > -0.5, f"lowest fluid particle {r.min_height_dx:.3f} dx below the wall surface"
     assert r.penetration_samples == 0
     assert np.all(np.isfinite(r.d_star))
@@ -73,7 +73,7 @@ def test_pressure_monitors(runs):
         # after contact P2 and P3 carry the impact peak, larger than at the centre
         pk = {k: r.peak(k)["value"] for k in ("p1", "p2", "p3")}
         assert pk["p2"] > pk["p1"] and pk["p3"] > pk["p1"]
-        # the acoustic estimate rho0 c0 U bounds the peak (PHYSICS.md 10.5) to within a factor 2
+        # the acoustic estimate rho0 c0 U bounds the peak (docs/theory.md §10.5) to within a factor 2
         acoustic = r.density * r.sound_speed * r.speed
         assert 0.05 * acoustic < pk["p3"] < 2.0 * acoustic
         assert np.isfinite(p3[t > 0.05 * r.time_scale * 1e3]).mean() > 0.9

@@ -1,4 +1,4 @@
-"""Exact mass and symmetric momentum (PHYSICS.md 5.3).
+"""Exact mass and symmetric momentum (docs/theory.md §5.3).
 
 * Mass: m_i never changes, whatever the switches; the masses view is
   bitwise equal to the scene's masses before and after stepping.

@@ -1,4 +1,4 @@
-"""Dam break 2D (PHYSICS.md 11.5) with the Foundation's physics: classical
+"""Dam break 2D (docs/theory.md §11.5) with the Foundation's physics: classical
 WCSPH (Monaghan artificial viscosity alpha = 0.1, the classic default),
 c0 = 20 sqrt(2 g a), Adami walls, midpoint predictor-corrector, as the
 Foundation issue specifies it. The Riemann formulation (the builder's
@@ -38,7 +38,7 @@ CLASSIC = dict(formulation="classic")
 
 def test_dam_break_front_within_10_percent_of_martin_moyce(dam_break):
     r = dam_break(20, **CLASSIC)
-    # 10 % is the acceptance band of PHYSICS.md 11.5 (SPH normally runs a
+    # 10 % is the acceptance band of docs/theory.md §11.5 (SPH normally runs a
     # few per cent ahead of the experiment); it is not widened here.
     # NaN (a point not reached because the run stopped) fails the test too.
     assert r["error"] is None and np.all(np.abs(front_errors(r)) <= 0.10), dam_front_report(r)
@@ -120,7 +120,7 @@ def test_dam_break_front_at_finer_resolution(dam_break, resolution):
 
 
 def test_martin_moyce_table_is_the_published_one():
-    """The reference data the tests compare with (PHYSICS.md 11.5)."""
+    """The reference data the tests compare with (docs/theory.md §11.5)."""
     want = [(0.832, 1.217), (1.219, 1.474), (1.997, 2.292), (2.547, 2.995), (3.345, 4.134)]
     assert np.array_equal(scenes.MARTIN_MOYCE, np.array(want))
     assert DAM_A == pytest.approx(2.25 * 0.0254)

@@ -133,7 +133,7 @@ def test_fluid_inside_the_wall_slab_off_the_wall_lattice_is_rejected():
 
 @pytest.mark.parametrize("layers", [1, 2])
 def test_too_few_wall_layers_are_rejected(layers):
-    # h = 1.3 dx needs ceil(2h/dx) = 3 layers (PHYSICS.md 8)
+    # h = 1.3 dx needs ceil(2h/dx) = 3 layers (docs/theory.md §8)
     thin = tank_walls(2, [0.0, 0.0], [0.1, 0.15], DX, layers)
     with pytest.raises(dropsph.SceneError, match="wall_positions"):
         dropsph.Simulation(make(wall_positions=thin))

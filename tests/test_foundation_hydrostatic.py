@@ -1,4 +1,4 @@
-"""Hydrostatic tank (PHYSICS.md 11.1): EOS, Adami wall pressure and gravity.
+"""Hydrostatic tank (docs/theory.md §11.1): EOS, Adami wall pressure and gravity.
 
 Still water of depth H in an open tank must settle to p = rho0 g (H - y):
 L2 pressure error <= 2 % for particles deeper than 2h and more than 2h above
@@ -41,7 +41,7 @@ def _settle(dim, width, depth, dx, periods):
 def _check_2d(err, drift, depth):
     v_limit = 0.01 * math.sqrt(G * depth)
     report = f"metrics {err}, surface drift {drift:.3f} dx, speed limit {v_limit:.4g} m/s"
-    # 2 % L2 and 2 % noise are the PHYSICS.md 11.1 acceptance values.
+    # 2 % L2 and 2 % noise are the docs/theory.md §11.1 acceptance values.
     assert err["l2"] <= 0.02, report
     assert err["noise"] <= 0.02, report
     # 1 % of the free-fall speed sqrt(gH): spurious currents must stay small
@@ -55,7 +55,7 @@ def _check_2d(err, drift, depth):
 
 def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure():
     """2D tank 2H x H at coarse dx = H/20 (800 fluid particles), run for the
-    full t = 20 sqrt(H/g) of PHYSICS.md 11.1 (about 17 700 steps, some 15-30 s
+    full t = 20 sqrt(H/g) of docs/theory.md §11.1 (about 17 700 steps, some 15-30 s
     on one core): the start-up acoustic transient (period 4H/c0 = 0.03
     sqrt(H/g)) is damped by the builder's Morris viscosity (Re_gH = 100)
     long before, and any slow drift of the well-balanced scheme has time to
@@ -67,7 +67,7 @@ def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure():
 
 @pytest.mark.slow
 def test_hydrostatic_tank_2d_spec_resolution():
-    """PHYSICS.md 11.1 in full: dx = H/40 (3200 fluid particles), t = 20 sqrt(H/g)."""
+    """docs/theory.md §11.1 in full: dx = H/40 (3200 fluid particles), t = 20 sqrt(H/g)."""
     depth = 0.1
     sim, err, drift = _settle(2, 2 * depth, depth, depth / 40, 20)
     _check_2d(err, drift, depth)
@@ -89,7 +89,7 @@ def test_hydrostatic_tank_3d_coarse_holds_pressure_within_5_percent():
 
 @pytest.mark.slow
 def test_hydrostatic_tank_3d_coarse_full_length():
-    """The 3D coarse tank over the full 20 sqrt(H/g) of PHYSICS.md 11.1."""
+    """The 3D coarse tank over the full 20 sqrt(H/g) of docs/theory.md §11.1."""
     depth = 0.1
     sim, err, drift = _settle(3, depth, depth, depth / 10, 20)
     report = f"metrics {err}, surface drift {drift:.3f} dx"

@@ -43,7 +43,7 @@ def test_fast_impacts_stay_finite_and_conserve_mass(case):
     # its start (gravity's work is inside it as the potential): every
     # dissipative term moves energy into e or destroys it. 0.5% of the
     # impact kinetic energy allows for XSPH and Shepard, which are not
-    # exactly conservative (PHYSICS.md 5.3); measured +0.15% (We 2000) and
+    # exactly conservative (docs/theory.md §5.3); measured +0.15% (We 2000) and
     # +0.10% (10 m/s). Before the artificial pressure's work was counted in
     # e, these gained +15% and +12%.
     ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
@@ -64,8 +64,8 @@ def test_fast_impacts_to_t3_long(case):
 @pytest.mark.slow
 @pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
 def test_fast_impacts_to_t3_hold_their_energy_without_xsph(case):
-    """Energy to t* = 3 at D/dx = 40 with the defaults except XSPH (PHYSICS.md
-    11.8 states energy conservation for epsilon = 0): XSPH moves particles
+    """Energy to t* = 3 at D/dx = 40 with the defaults except XSPH (docs/theory.md
+    §11.8 states energy conservation for epsilon = 0): XSPH moves particles
     with a smoothed velocity, so the IIF pair potential changes without the
     matching work (measured with XSPH 0.3: +2.6% of the impact kinetic
     energy at We 2000, +0.9% at 10 m/s; without it within 0.1%; see
@@ -186,7 +186,7 @@ def test_near_coincident_pair_raises_named_clumping_error_not_nan():
 
 
 def test_negative_pressure_patch_does_not_clump():
-    # PHYSICS.md 12: a square patch at uniform p = -0.02 B, 1000 steps, default physics
+    # docs/theory.md §12: a square patch at uniform p = -0.02 B, 1000 steps, default physics
     dx, rho0, c0 = 0.01, 1000.0, 10.0
     x = scenes.lattice_block([0, 0], [0.2, 0.2], dx)
     B = rho0 * c0**2 / 7
@@ -284,7 +284,7 @@ def test_sessile_drop_with_gravity_20_capillary_times():
 
 
 def test_drop_impact_sound_speed_keeps_mach_below_a_tenth():
-    """PHYSICS.md 3: c0 >= 10 U_max. The paper's 75 m/s for its own cases
+    """docs/theory.md §3: c0 >= 10 U_max. The paper's 75 m/s for its own cases
     (U = 2.9 and 3.6 m/s), raised to 10 U = 100 m/s for a 10 m/s impact; an
     explicit sound_speed is kept."""
     sigma, rho, D = 0.0728, 1000.0, 4.2e-3
@@ -297,7 +297,7 @@ def test_drop_impact_sound_speed_keeps_mach_below_a_tenth():
 
 @pytest.mark.parametrize("integrator", ["midpoint", "kdk", "pec"])
 def test_far_field_particles_are_frozen_and_counted(integrator):
-    """PHYSICS.md 10.2 and 12: a fluid particle farther than the far-field
+    """docs/theory.md §10.2 and 12: a fluid particle farther than the far-field
     radius from the origin is held where it crossed and counted; without the
     option it flies on ballistically (and the passes are absent). kdk and
     pec reuse rates between steps, which the hold pass must not upset."""
@@ -351,7 +351,7 @@ def test_drop_impact_freezes_beyond_20_diameters():
 
 
 def test_coincident_pair_is_skipped_counted_and_warned():
-    # PHYSICS.md 12 "coincident particles: skip the pair, count it, warn".
+    # docs/theory.md §12 "coincident particles: skip the pair, count it, warn".
     # With the clumping error switched off the run goes on: the pair is
     # skipped (no 1/r blow-up), counted, and a StabilityWarning names it.
     dx = 0.01
@@ -376,7 +376,7 @@ def _periodic_patch(pressure_of):
 
 
 def test_pressure_noise_reports_a_checkerboard_and_not_a_smooth_field():
-    """PHYSICS.md 12: pressure noise = std of p - (Shepard-smoothed p),
+    """docs/theory.md §12: pressure noise = std of p - (Shepard-smoothed p),
     reported by diagnostics(). Checked against the same sum done here with
     numpy on a periodic checkerboard p = +-100 Pa, and ~0 for uniform p."""
     sim, L = _periodic_patch(lambda ij: 100.0 * (-1.0) ** (ij[:, 0] + ij[:, 1]))

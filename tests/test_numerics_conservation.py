@@ -1,4 +1,4 @@
-"""Conservation unit tests (PHYSICS.md 11.8 and 5.3) on an isolated blob:
+"""Conservation unit tests (docs/theory.md §11.8 and 5.3) on an isolated blob:
 a disc of 156 fluid particles (radius 7 dx, dx = 1 mm, rho0 = 1000), no
 walls, gravity off, initially compressed by 0.2 % (so it expands and
 exchanges elastic and kinetic energy) and moving with a smooth stretching
@@ -67,7 +67,7 @@ def test_isolated_blob_linear_momentum_exact_per_step(case):
         scale = float(np.sum(m * np.linalg.norm(v, axis=1)))  # >= |sum m v|
         worst = max(worst, float(np.linalg.norm(p - p_prev)) / scale)
         p_prev = p
-    # PHYSICS.md 11.8: 1e-12 relative per step. The pair terms are exactly
+    # docs/theory.md §11.8: 1e-12 relative per step. The pair terms are exactly
     # antisymmetric, so only the summation order leaves round-off, 1e-16
     # to 1e-15 per step; a correction applied as L_i alone (not
     # symmetrised) breaks this at the 1e-5 level.

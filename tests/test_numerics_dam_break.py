@@ -1,4 +1,4 @@
-"""The Foundation's dam break (PHYSICS.md 11.5) with each formulation and
+"""The Foundation's dam break (docs/theory.md §11.5) with each formulation and
 correction switch of the Numerics issue: classical WCSPH (Monaghan
 alpha = 0.1, the Foundation test's physics), and Riemann-SPH with Shepard
 re-initialisation every 20 steps, with the kernel-gradient correction, and with XSPH epsilon = 0.3 (each on its
@@ -48,7 +48,7 @@ def test_dam_break_front_within_10_percent_with_each_switch(dam_break, variant, 
         request.applymarker(pytest.mark.xfail(reason=RIEMANN_LEAD, strict=False))
     r = dam_break(20, **VARIANTS[variant])
     rel = r["Z_mm"] / scenes.MARTIN_MOYCE[:, 1] - 1
-    # 10 %: PHYSICS.md 11.5, unchanged from the Foundation test; NaN (a
+    # 10 %: docs/theory.md §11.5, unchanged from the Foundation test; NaN (a
     # Martin & Moyce time not reached because the run stopped) fails too.
     assert r["error"] is None and np.all(np.abs(rel) <= 0.10), dam_front_report(r)
 

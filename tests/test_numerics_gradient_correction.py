@@ -1,4 +1,4 @@
-"""Kernel-gradient correction guard at system level (PHYSICS.md 6.2 and 12).
+"""Kernel-gradient correction guard at system level (docs/theory.md §6.2 and 12).
 
 The exactness of L_i on linear fields and the guard's matrices are Rust
 unit tests (src/corrections.rs); here the guard is checked through what a
@@ -31,7 +31,7 @@ def blended(sim):
 
 
 def test_isolated_particle_moves_ballistically_with_identity_correction():
-    """No neighbours (PHYSICS.md 12): L = I (blended), Shepard returns its own
+    """No neighbours (docs/theory.md §12): L = I (blended), Shepard returns its own
     density (self term), XSPH adds nothing, and the particle falls under g
     exactly as the midpoint rule integrates a constant acceleration."""
     sim = dropsph.Simulation(scene([[0.0, 0.0]], shepard_every=1, xsph=0.3, energy=True))

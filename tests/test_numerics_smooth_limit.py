@@ -1,5 +1,5 @@
-"""Smooth-limit equivalence of the Riemann and classical fluxes (PHYSICS.md
-5.2 and 4), measured at system level on a periodic unit box (no walls, no
+"""Smooth-limit equivalence of the Riemann and classical fluxes (docs/theory.md
+§5.2 and 4), measured at system level on a periodic unit box (no walls, no
 gravity, rho0 = 1, c0 = 10, cubic kernel, h = 1.3 dx).
 
 The rates are read from one very small step (cfl = 1e-4): the midpoint
@@ -105,7 +105,7 @@ def test_riemann_momentum_dissipation_order(limiter, order_range):
         _, a_r, _ = one_step_rates(n, "velocity", "riemann", limiter)
         errs.append(np.abs(a_r - a_cl).max())
     p = observed_order(*errs)
-    # PHYSICS.md 4: the limited dissipative pressure is O(h^2 |grad v|^2)
+    # docs/theory.md §4: the limited dissipative pressure is O(h^2 |grad v|^2)
     # (measured order 1.94 from L/dx 32 to 64), the full solver's an
     # alpha ~ 1 artificial viscosity, O(h) (measured 0.98)
     lo, hi = order_range

@@ -1,4 +1,4 @@
-"""Taylor-Green vortex (PHYSICS.md 11.4): periodic box L = 1, U = 1,
+"""Taylor-Green vortex (docs/theory.md §11.4): periodic box L = 1, U = 1,
 nu = 0.01 (Re = 100), rho0 = 1, c0 = 10, background pressure rho0 U^2,
 built by ``scenes.taylor_green``.
 
@@ -6,7 +6,7 @@ Theory: max|v|(t) = U exp(-8 pi^2 nu t / L^2). Metric: the decay rate from
 a least-squares fit of log max|v| against t over t in [0.1, 1] (20 samples;
 the first 0.1 is left out as the start-up of the weakly compressible
 scheme) within 5 % of 8 pi^2 nu / L^2 with the limiter. The unlimited
-(paper) solver's numerical viscosity, about c0 h / 8 (PHYSICS.md 4), is
+(paper) solver's numerical viscosity, about c0 h / 8 (docs/theory.md §4), is
 several times nu here, so its fitted rate must be clearly larger: that is
 recorded by the second test.
 """
@@ -74,7 +74,7 @@ def test_taylor_green_decay_rate_with_limiter_within_5_percent():
     the lattice breaks up at the stagnation points (+140 %), which
     test_taylor_green_needs_shifting records."""
     rate, theory, ts, vmax = decay(25)
-    # 5 % is the PHYSICS.md 11.4 tolerance (stated there at L/dx = 50; the
+    # 5 % is the docs/theory.md §11.4 tolerance (stated there at L/dx = 50; the
     # issue asks for the same 5 % at L/dx = 25 in the default suite)
     assert abs(rate / theory - 1) <= 0.05, _report(rate, theory, ts, vmax)
 
@@ -99,7 +99,7 @@ def test_taylor_green_unlimited_solver_over_dissipates():
 
 @pytest.mark.slow
 def test_taylor_green_decay_rate_with_limiter_within_5_percent_at_50():
-    """PHYSICS.md 11.4 at its stated resolution L/dx = 50 (2500 particles;
+    """docs/theory.md §11.4 at its stated resolution L/dx = 50 (2500 particles;
     measured +2.4 %)."""
     rate, theory, ts, vmax = decay(50)
     assert abs(rate / theory - 1) <= 0.05, _report(rate, theory, ts, vmax)

@@ -1,4 +1,4 @@
-"""Water hammer (PHYSICS.md 11.7): a slab of height L_c = 0.1 m, periodic in
+"""Water hammer (docs/theory.md §11.7): a slab of height L_c = 0.1 m, periodic in
 x, moving at U = 1 m/s onto a fixed wall (``scenes.water_hammer``).
 
 Theory: for 0 < t < 2 L_c / c0 the wall pressure is rho0 c0 U (1 + O(Ma)).
@@ -11,7 +11,7 @@ correction +2 %), for both the limited and the full (paper) solver, and the
 default Ma = 0.05 is checked against the exact Tait shock pressure.
 
 Measurement: the mean pressure of the wall particles' top layer (Adami
-extrapolation from the fluid, PHYSICS.md 8) over t in [0.3, 0.8] x 2 L_c/c0:
+extrapolation from the fluid, docs/theory.md §8) over t in [0.3, 0.8] x 2 L_c/c0:
 after the contact transient, before the rarefaction from the free surface
 (smeared over a few h by SPH) reaches the wall. No penetration: no fluid
 particle ever below the wall surface y_s = 0.
@@ -81,7 +81,7 @@ def test_water_hammer_wall_plateau_within_5_percent_of_rho_c_u(low_mach, limiter
     sel = (t > WINDOW[0]) & (t < WINDOW[1])
     plateau = p_wall[sel].mean() / meta["plateau"]
     fluid_side = p_fluid[sel].mean() / meta["plateau"]
-    # 5 %: PHYSICS.md 11.7, with the Tait correction of +2 % at Ma = 0.01
+    # 5 %: docs/theory.md §11.7, with the Tait correction of +2 % at Ma = 0.01
     assert abs(plateau - 1) <= 0.05, f"wall plateau {plateau:.4f} rho0 c0 U (fluid side {fluid_side:.4f})"
     # the first fluid layer carries the same pressure (wall state = fluid state)
     assert abs(fluid_side - plateau) <= 0.02, (plateau, fluid_side)
@@ -104,7 +104,7 @@ def test_water_hammer_limited_and_full_solver_agree(low_mach):
     for lim, (t, p_wall, _, _, meta) in low_mach.items():
         sel = (t > WINDOW[0]) & (t < WINDOW[1])
         means[lim] = p_wall[sel].mean()
-    # 5 %: PHYSICS.md 11.7 (the limiter acts in compression only and the
+    # 5 %: docs/theory.md §11.7 (the limiter acts in compression only and the
     # hammer is a pure compression, so both should give the acoustic jump)
     assert abs(means[True] / means[False] - 1) <= 0.05, means
 

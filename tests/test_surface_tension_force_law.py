@@ -1,4 +1,4 @@
-"""IIF force law F(R) = 1 - 57/48 R^2 + 45/96 R^3 (PHYSICS.md 7.1), as
+"""IIF force law F(R) = 1 - 57/48 R^2 + 45/96 R^3 (docs/theory.md §7.1), as
 exposed by the compiled core (``dropsph._core.iif_force_law``)."""
 
 
@@ -55,7 +55,7 @@ def test_zero_at_and_beyond_the_cutoff():
 
 
 def test_moments():
-    """I_k = int_0^2 R^k F dR (PHYSICS.md 7.1): I_3 = -2/21 and I_4 = -11/35
+    """I_k = int_0^2 R^k F dR (docs/theory.md §7.1): I_3 = -2/21 and I_4 = -11/35
     fix the mean-field sigma of 7.2."""
     q = np.linspace(0.0, 2.0, 20001)
     v = np.array([F(x) for x in q])
@@ -111,7 +111,7 @@ def test_mean_field_strength_in_the_engine():
     for angle in (60.0, 90.0, 120.0):
         sc = dropsph.scenes.sessile_drop(2, 1e-3, dx, contact_angle=angle, surface_tension_model="iif_paper")
         s_ff, s_fw = dropsph.Simulation(sc).iif_strengths
-        s0 = 31.5 * sigma * (1 / 1.3) ** 4  # PHYSICS.md 7.2, 2D, h = 1.3 dx
+        s0 = 31.5 * sigma * (1 / 1.3) ** 4  # docs/theory.md §7.2, 2D, h = 1.3 dx
         assert s_ff == pytest.approx(s0 * table[("cubic", 2, 1.3)], rel=1e-12)
         ratios.append(s_fw / s_ff)
     assert all(0.0 < r <= 1.0 for r in ratios)

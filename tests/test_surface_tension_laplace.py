@@ -1,5 +1,5 @@
 """Laplace pressure of static drops with the calibrated IIF strength
-(issue 4; PHYSICS.md 7.3-7.4, 11.2).
+(issue 4; docs/theory.md §7.3-7.4, 11.2).
 
 The drops are built with the plain physical sigma: the core must choose
 s_ff = kappa * s0 itself. The IIF carries a bulk-pressure offset, so the
@@ -28,7 +28,7 @@ SIGMA = 0.0728
 
 def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.25, **physics):
     """Relax a static drop of radius n dx for at least t_min capillary times,
-    then until |v|max < 0.01 sqrt(sigma/(rho R)) (PHYSICS.md 7.4) or t_max.
+    then until |v|max < 0.01 sqrt(sigma/(rho R)) (docs/theory.md §7.4) or t_max.
     Returns p_in averaged over the last capillary time and the settling state."""
     sc = scenes.static_drop(dim, n * dx, dx, surface_tension=SIGMA, kernel=kernel, **physics)
     sim = dropsph.Simulation(sc)
@@ -86,7 +86,7 @@ def test_laplace_pressure_2d_coarse():
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])
 @pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
 def test_laplace_pressure_2d(kernel):
-    """PHYSICS.md 7.4: R/dx = 15, 25, 40 within 5%; a fourth radius (30) then
+    """docs/theory.md §7.4: R/dx = 15, 25, 40 within 5%; a fourth radius (30) then
     gives its pressure jump within 5%, and every drop has settled."""
     dx = 5e-5
     rows, p_inf, sigma_num, report = laplace_series(2, (15, 25, 40), dx, kernel, t_min=3.0, t_max=8.0)

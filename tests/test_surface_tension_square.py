@@ -4,7 +4,7 @@ Shape: the free-surface particles (outermost in each direction around the
 centroid, ``dropsph.wetting.free_surface_particles``) plus half a spacing
 must lie within 2 dx of the area-equivalent radius R = side / sqrt(pi).
 
-Pressure: the IIF bulk offset (PHYSICS.md 7.3) makes the absolute interior
+Pressure: the IIF bulk offset (docs/theory.md §7.3) makes the absolute interior
 pressure meaningless, so "interior pressure within 10% of sigma/R" is
 checked as: the relaxed square has the interior pressure of a static
 circular drop of the same R and dx (to 10% of sigma/R), whose own pressure

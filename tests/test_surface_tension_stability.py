@@ -3,8 +3,8 @@ within 1%, no particle leaves it and nothing turns NaN.
 
 Area is the SPH volume sum_i m_i / rho_i (per unit depth in 2D). The drop
 starts on concentric rings at rho0; within the first capillary time the IIF
-bulk offset (PHYSICS.md 7.3) sets its density about 1% (the c0 rule of
-PHYSICS.md 3 targets delta = 0.01) away from rho0, so the area is compared
+bulk offset (docs/theory.md §7.3) sets its density about 1% (the c0 rule of
+docs/theory.md §3 targets delta = 0.01) away from rho0, so the area is compared
 both with the initial pi R^2 (within 1.5%) and, for drift, with its value
 after that first capillary time (within 1%). "No particle leaves" means
 every fluid particle stays in one cluster linked by distances below 2h.

@@ -28,7 +28,7 @@ class SceneError(ValueError):
 class DivergenceError(RuntimeError):
     """A non-finite value appeared; names the quantity, particle, pass, step and time."""
 class StabilityError(RuntimeError):
-    """A stability guard stopped the run (penetration, compression, clumping, dt collapse; PHYSICS.md 12)."""
+    """A stability guard stopped the run (penetration, compression, clumping, dt collapse; docs/theory.md §12)."""
 
 def set_num_threads(n: int) -> None:
     """Set the number of worker threads used by every simulation.
@@ -146,7 +146,7 @@ class Engine:
         """The time step (s) the next step will use."""
     @property
     def dt_criterion(self) -> str:
-        """Which limit set the current dt: acoustic, viscous, force or capillary (PHYSICS.md 9)."""
+        """Which limit set the current dt: acoustic, viscous, force or capillary (docs/theory.md §9)."""
     @property
     def steps(self) -> int:
         """Completed steps."""

@@ -1,7 +1,7 @@
 """Post-processing: probes, spread factor, drop measures, error metrics.
 
 All functions read a :class:`Simulation` (or plain arrays) and return
-numbers in SI units; formulas follow PHYSICS.md sections 10.3 and 11.
+numbers in SI units; formulas follow docs/theory.md §10.3 and 11.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from typing import Any, Dict, Optional, Sequence
 
 import numpy as np
 
-# Kernel normalisations alpha_D * h^D (PHYSICS.md 2).
+# Kernel normalisations alpha_D * h^D (docs/theory.md §2).
 _ALPHA = {("cubic", 2): 10 / (7 * math.pi), ("cubic", 3): 1 / math.pi,
           ("wendland", 2): 7 / (4 * math.pi), ("wendland", 3): 21 / (16 * math.pi)}
 
@@ -51,7 +51,7 @@ def interpolate_arrays(positions: np.ndarray, values: np.ndarray, volumes: np.nd
                        point: Sequence[float], h: float, dim: int, kernel: str = "cubic",
                        particles: str = "fluid", min_support: float = 0.25) -> float:
     """Shepard interpolation of ``values`` at ``point`` from plain arrays
-    (PHYSICS.md 10.3); see :func:`interpolate` for the rules.
+    (docs/theory.md §10.3); see :func:`interpolate` for the rules.
 
     Parameters
     ----------
@@ -103,7 +103,7 @@ def interpolate_arrays(positions: np.ndarray, values: np.ndarray, volumes: np.nd
             return math.nan
     else:
         # A wall particle's pressure is a measurement only when it has fluid
-        # within its kernel (Adami extrapolation, PHYSICS.md 8); without it the
+        # within its kernel (Adami extrapolation, docs/theory.md §8); without it the
         # core sets p_w = 0, which is a convention, not a value. Interpolate
         # over the supported wall neighbours; NaN when there are none.
         sel = k == 1
@@ -130,7 +130,7 @@ def interpolate_arrays(positions: np.ndarray, values: np.ndarray, volumes: np.nd
 
 def interpolate(sim: Any, point: Sequence[float], quantity: str = "pressure", particles: str = "fluid",
                 min_support: float = 0.25) -> float:
-    """Shepard interpolation sum q_j V_j W / sum V_j W at ``point`` (PHYSICS.md 10.3).
+    """Shepard interpolation sum q_j V_j W / sum V_j W at ``point`` (docs/theory.md §10.3).
 
     Parameters
     ----------
@@ -164,7 +164,7 @@ def interpolate(sim: Any, point: Sequence[float], quantity: str = "pressure", pa
 def spread_factor(sim: Any = None, *, positions: Optional[np.ndarray] = None, dx: Optional[float] = None,
                   diameter: Optional[float] = None, wall_surface: Optional[float] = None, band: float = 1.5,
                   max_gap: float = 2.0, centre: float = 0.0) -> float:
-    """Spread factor D* = D_c / D of PHYSICS.md 10.3.
+    """Spread factor D* = D_c / D of docs/theory.md §10.3.
 
     The contact set S is the fluid within ``band`` dx above the wall surface
     (y_i - y_s < band dx). 2D: S is sorted by x and, starting from the
@@ -224,7 +224,7 @@ def spread_factor(sim: Any = None, *, positions: Optional[np.ndarray] = None, dx
     return float((2 * r[hi] + dx) / diameter)
 
 
-#: t* window of the Rioboo comparison (PHYSICS.md 10.4 acceptance).
+#: t* window of the Rioboo comparison (docs/theory.md §10.4 acceptance).
 RIOBOO_WINDOW = (0.05, 0.3)
 
 
@@ -247,7 +247,7 @@ def rioboo(t_star: np.ndarray) -> np.ndarray:
 def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
                      window: Sequence[float] = RIOBOO_WINDOW) -> Dict[str, float]:
     """Relative deviation D*/(2.8 sqrt(t*)) - 1 over ``window`` of t*
-    (PHYSICS.md 10.4 acceptance: |.| <= 15% on [0.05, 0.3]).
+    (docs/theory.md §10.4 acceptance: |.| <= 15% on [0.05, 0.3]).
 
     Parameters
     ----------
@@ -273,7 +273,7 @@ def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
 
 
 def weber_numbers(we: float, oh: float = 0.001808) -> Dict[str, float]:
-    """Re = sqrt(We)/Oh for the paper's water drop (PHYSICS.md 10.1).
+    """Re = sqrt(We)/Oh for the paper's water drop (docs/theory.md §10.1).
 
     Parameters
     ----------
@@ -291,7 +291,7 @@ def weber_numbers(we: float, oh: float = 0.001808) -> Dict[str, float]:
 
 
 def beta_max_correlations(we: float, re: Optional[float] = None, contact_angle: float = 90.0) -> Dict[str, float]:
-    """3D maximum-spread correlations of PHYSICS.md 10.1, for reference only
+    """3D maximum-spread correlations of docs/theory.md §10.1, for reference only
     (the paper's case is 2D planar):
 
     - Clanet et al. 2004: 0.9 We^(1/4);
@@ -324,8 +324,8 @@ def beta_max_correlations(we: float, re: Optional[float] = None, contact_angle: 
 
 
 def laplace_fit(radii: Sequence[float], pressures: Sequence[float], dim: int) -> Dict[str, float]:
-    """Least-squares Laplace law p_in = p_inf + k sigma_num / R (PHYSICS.md
-    7.4), k = 1 in 2D and 2 in 3D.
+    """Least-squares Laplace law p_in = p_inf + k sigma_num / R (docs/theory.md
+    §7.4), k = 1 in 2D and 2 in 3D.
 
     Parameters
     ----------
@@ -355,7 +355,7 @@ def laplace_fit(radii: Sequence[float], pressures: Sequence[float], dim: int) ->
 
 
 def hydrostatic_error(sim: Any) -> Dict[str, float]:
-    """Accuracy of a still-water tank (PHYSICS.md 11.1).
+    """Accuracy of a still-water tank (docs/theory.md §11.1).
 
     Parameters
     ----------
@@ -402,7 +402,7 @@ def front_position(sim: Any) -> float:
 
 
 def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, radius: Optional[float] = None) -> float:
-    """Mean fluid pressure (Pa) within R/2 of the drop centre (PHYSICS.md 7.4).
+    """Mean fluid pressure (Pa) within R/2 of the drop centre (docs/theory.md §7.4).
 
     Parameters
     ----------

@@ -4,7 +4,7 @@ Commands
 --------
 impact
     The main job: the paper's drop impact for one or more Weber numbers
-    (PHYSICS.md 10), writing figures, time series and a summary.
+    (docs/theory.md §10), writing figures, time series and a summary.
 
 Adding a command
 ----------------
@@ -129,7 +129,7 @@ def _configure_impact(p: argparse.ArgumentParser) -> None:
                    help="Weber numbers (default: the paper's 483 760)")
     p.add_argument("--resolution", type=int, default=DEFAULT_RESOLUTION,
                    help=f"particle spacings across the diameter D/dx (default {DEFAULT_RESOLUTION}; "
-                        "PHYSICS.md recommends 80 for converged results)")
+                        "docs/theory.md section 10.2 recommends 80 for converged results)")
     p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (planar, the paper) or 3")
     p.add_argument("--t-end", type=float, default=5.0, dest="t_end",
                    help="end of each run in t* = (t - t_imp) U / D (default 5)")
@@ -300,7 +300,7 @@ def write_json(results: Sequence[Any], path: str, failures: Optional[Dict[str, s
 
     doc = dict(
         dropsph_version=__version__,
-        description="Drop impact on a wall (PHYSICS.md 10); pressures in Pa, times in ms from contact, "
+        description="Drop impact on a wall (docs/theory.md section 10); pressures in Pa, times in ms from contact, "
                     "beta_max = max D*; beta_max_3d_correlations are 3D laws for reference only",
         cases={f"{r.we:g}": r.summary() for r in results},
         failures=failures or {},

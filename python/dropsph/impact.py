@@ -1,8 +1,8 @@
-"""The paper's drop-impact study (PHYSICS.md section 10): one run per Weber
+"""The paper's drop-impact study (docs/theory.md §10): one run per Weber
 number, with the three pressure monitors, the spread factor and snapshots.
 
 :func:`run_impact` builds :func:`dropsph.scenes.drop_impact`, adds the
-monitor probes P1-P3 of PHYSICS.md 10.3 through :meth:`Simulation.add_probe`,
+monitor probes P1-P3 of docs/theory.md §10.3 through :meth:`Simulation.add_probe`,
 steps to ``t_end_star`` and returns an :class:`ImpactResult` with the time
 series and a JSON-ready :meth:`ImpactResult.summary`. The command line
 (``python -m dropsph impact``) and the notebook are built on it.
@@ -30,7 +30,7 @@ from .simulation import Simulation, StabilityWarning
 
 #: Default particle spacings across the diameter of the main job: the two
 #: default cases (We 483 and 760, 2D, to t* = 5) take about 1.5 min on 2
-#: cores. PHYSICS.md 10.2 recommends 80 for converged results (about 10 min
+#: cores. docs/theory.md §10.2 recommends 80 for converged results (about 10 min
 #: per case); at 40 the current core stops at t* ~ 4.8 on a wall-penetration
 #: guard (see the README).
 DEFAULT_RESOLUTION = 30
@@ -42,7 +42,7 @@ DEFAULT_WEBER = (483.0, 760.0)
 DEFAULT_SNAPSHOTS = (0.02, 0.1, 0.3, 1.0, 2.5, 5.0)
 
 #: Spread-factor contact bands in dx: the definition (1.5) and the
-#: sensitivity pair of PHYSICS.md 10.3.
+#: sensitivity pair of docs/theory.md §10.3.
 BANDS = (1.0, 1.5, 2.0)
 
 #: The window of t* on which D* is compared with Rioboo's law.
@@ -53,7 +53,7 @@ PROBES = ("p1", "p2", "p3")
 #: Physics options the main job sets on top of the scene builder's defaults
 #: while the builder leaves them off: Monaghan's tensile correction
 #: (artificial pressure), without which the lamella tip clumps at t* ~ 0.14
-#: (pair distance < 0.1 dx at negative pressure, PHYSICS.md 12). Applied only
+#: (pair distance < 0.1 dx at negative pressure, docs/theory.md §12). Applied only
 #: when ``physics`` is not given, the keyword is not given, and the builder's
 #: own default is off; the applied set is recorded in the summary.
 IMPACT_OVERRIDES: Dict[str, Any] = dict(tensile_correction=0.2)
@@ -345,7 +345,7 @@ class _Recorder:
         self.probe_spread.append(analysis.spread_factor(sim, positions=x))
         h_min = float((x[:, -1].min() - self.ys) / self.dx)
         self.min_h = min(self.min_h, h_min)
-        if h_min < -0.5:  # PHYSICS.md 12: fluid below y_s - 0.5 dx
+        if h_min < -0.5:  # docs/theory.md §12: fluid below y_s - 0.5 dx
             self.penetration += 1
         if not np.all(np.isfinite(x)):
             self.nonfinite += 1
@@ -404,7 +404,7 @@ def run_impact(
     vtk_dt_star: float = 0.1,
     **scene_kwargs: Any,
 ) -> ImpactResult:
-    """Run one drop impact (PHYSICS.md 10) and record its outputs.
+    """Run one drop impact (docs/theory.md §10) and record its outputs.
 
     Parameters
     ----------
@@ -422,7 +422,7 @@ def run_impact(
     progress : bool
         Show a tqdm progress bar over t*.
     physics : Physics, optional
-        Replaces the scene's default physics (PHYSICS.md 10.2). Without it,
+        Replaces the scene's default physics (docs/theory.md §10.2). Without it,
         the scene's defaults plus :data:`IMPACT_OVERRIDES` are used.
     sample_dt_star : float
         Sampling interval of the spread factor, in t*.
@@ -477,7 +477,7 @@ def run_impact(
     ys = meta.get("wall_surface", 0.0)
     t_end = meta["impact_time"] + t_end_star * meta["time_scale"]
 
-    # the monitors of PHYSICS.md 10.3
+    # the monitors of docs/theory.md §10.3
     sim.add_probe("p1", _point(dim, ys + meta["radius"]), particles="fluid", interval=probe_dt)
     sim.add_probe("p2", _point(dim, ys + 0.5 * dx), particles="all", interval=probe_dt)
     sim.add_probe("p3", _point(dim, ys - 0.5 * dx), particles="wall", interval=probe_dt)

@@ -220,7 +220,7 @@ def plot_snapshots(results: Sequence[Any], path: Optional[str] = None, max_rows:
 
 def plot_beta_max(we: Sequence[float], beta_max: Sequence[float], path: Optional[str] = None,
                   label: str = "SPH", dim: int = 2) -> Figure:
-    """beta_max against We with the 3D correlations of PHYSICS.md 10.1
+    """beta_max against We with the 3D correlations of docs/theory.md §10.1
     (Clanet 0.9 We^0.25, Laan et al. 2014, Pasandideh-Fard, theta = 90 deg).
 
     Parameters

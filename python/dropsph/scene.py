@@ -20,7 +20,7 @@ STANDARD_GRAVITY = 9.81
 #: Every option of :class:`Physics` with its default. ``None`` for
 #: ``gravity`` means standard gravity along -y (2D) or -z (3D); ``None`` for
 #: ``artificial_viscosity`` means 0 for the Riemann formulation (its own
-#: dissipation plays that role) and 0.1 for the classic one (as PySPH) (PHYSICS.md 5.1).
+#: dissipation plays that role) and 0.1 for the classic one (as PySPH) (docs/theory.md §5.1).
 PHYSICS_DEFAULTS: Dict[str, Any] = {
     "formulation": "riemann",
     "riemann_limiter": True,
@@ -119,7 +119,7 @@ class Physics:
     background_pressure : float
         Pressure in Pa added to the EOS (Taylor-Green only).
     wall_pressure_floor : float or None
-        Lower bound in Pa of the extrapolated wall pressure (PHYSICS.md 8).
+        Lower bound in Pa of the extrapolated wall pressure (docs/theory.md §8).
         None: the rest-state pressure p(rho0) without surface tension, so a
         wall never pulls on the fluid (unbounded, the wall beside a free
         surface sucks the fluid in); no bound with surface tension, whose
@@ -127,7 +127,7 @@ class Physics:
         drop's interior pressure.
     integrator : {"midpoint", "kdk", "pec"}
         Time integrator: explicit midpoint predictor-corrector (two rate
-        evaluations per step, PHYSICS.md 9), kick-drift-kick velocity
+        evaluations per step, docs/theory.md §9), kick-drift-kick velocity
         Verlet (one evaluation per step; unstable with the classic
         formulation at cfl 0.25, measured) or PySPH-style
         predict-evaluate-correct (the midpoint scheme whose predictor reuses
@@ -140,7 +140,7 @@ class Physics:
         2 typical): keeps the particle distribution uniform; not in the paper.
     damping : float
         Fraction of every fluid velocity removed after each step, in [0, 1)
-        (0 = off; 0.02 relaxes a drop before impact, PHYSICS.md 10.2).
+        (0 = off; 0.02 relaxes a drop before impact, docs/theory.md §10.2).
     hydrostatic_balance : bool
         Keep the Riemann density diffusion from acting on the hydrostatic
         pressure gradient (well-balanced; default True, only with gravity).
@@ -155,7 +155,7 @@ class Physics:
     far_field_radius : float or None
         Fluid particles farther than this from the origin (m) are held at
         rest and counted in ``diagnostics()["far_field_frozen"]``
-        (PHYSICS.md 10.2: 20 D for the drop impact, whose builder sets it);
+        (docs/theory.md §10.2: 20 D for the drop impact, whose builder sets it);
         None = off.
     """
 
@@ -212,7 +212,7 @@ class Physics:
 
     @classmethod
     def preset(cls, name: str, **options: Any) -> "Physics":
-        """Named physics sets (PHYSICS.md 10.2, 13), with optional overrides.
+        """Named physics sets (docs/theory.md §10.2, 13), with optional overrides.
 
         * ``"default"``: Riemann SPH with the low-dissipation limiter, Morris
           viscosity of water, XSPH 0.3, Shepard every 20 steps, guarded

@@ -2,7 +2,7 @@
 
 Every builder takes ``physics=`` (a :class:`Physics` that replaces its
 defaults) and keyword overrides of its physical parameters. Geometry follows
-PHYSICS.md: fluid on a dx lattice, walls as ceil(2h/dx) layers of dummy
+docs/theory.md (§8, §10.2): fluid on a dx lattice, walls as ceil(2h/dx) layers of dummy
 particles whose surface lies half a spacing above their top layer.
 """
 
@@ -31,7 +31,7 @@ def _check_dim(dim: int) -> None:
 
 
 def tait_density(pressure: Any, rest_density: float, sound_speed: float) -> np.ndarray:
-    """The density at which the engine's Tait EOS (PHYSICS.md 3, gamma = 7,
+    """The density at which the engine's Tait EOS (docs/theory.md §3, gamma = 7,
     B = rho0 c0^2 / 7) gives the pressure: rho0 (1 + p / B)^(1/7).
 
     The scene builders start fluid at rest in a known pressure field (the
@@ -158,7 +158,7 @@ def hydrostatic_tank(
     rest_density: float = 1000.0,
     **overrides: Any,
 ) -> Scene:
-    """Still water in an open tank (PHYSICS.md 11.1).
+    """Still water in an open tank (docs/theory.md §11.1).
 
     Parameters
     ----------
@@ -209,7 +209,7 @@ def dam_break(
     rest_density: float = 1000.0,
     **overrides: Any,
 ) -> Scene:
-    """Collapse of a water column against the left wall (PHYSICS.md 11.5).
+    """Collapse of a water column against the left wall (docs/theory.md §11.5).
 
     Parameters
     ----------
@@ -261,7 +261,7 @@ def taylor_green(
     **overrides: Any,
 ) -> Scene:
     """Periodic decaying vortex array, L = 1, U = 1, rho0 = 1, c0 = 10
-    (PHYSICS.md 11.4). In 3D the 2D field is extruded along z with
+    (docs/theory.md §11.4). In 3D the 2D field is extruded along z with
     periodic x and y and a thin slab in z bounded by nothing (2D is the
     validated case).
 
@@ -332,7 +332,7 @@ def water_hammer(
     **overrides: Any,
 ) -> Scene:
     """A slab of height L_c, periodic in x, moving at ``speed`` onto the wall
-    (PHYSICS.md 11.7). Theory: wall pressure rho0 c0 U for t < 2 L_c / c0.
+    (docs/theory.md §11.7). Theory: wall pressure rho0 c0 U for t < 2 L_c / c0.
 
     Parameters
     ----------
@@ -385,7 +385,7 @@ def water_hammer(
 
 # ------------------------------------------------------------------- drops
 def drop_particles(dim: int, radius: float, dx: float) -> np.ndarray:
-    """Concentric rings (2D) or shells (3D) of spacing dx (PHYSICS.md 10.2),
+    """Concentric rings (2D) or shells (3D) of spacing dx (docs/theory.md §10.2),
     centred at the origin.
 
     Parameters
@@ -439,7 +439,7 @@ def static_drop(
     smoothing_ratio: float = 1.3,
     **overrides: Any,
 ) -> Scene:
-    """A free drop without gravity (PHYSICS.md 7.4): Laplace pressure sigma/R (2D)
+    """A free drop without gravity (docs/theory.md §7.4): Laplace pressure sigma/R (2D)
     or 2 sigma/R (3D) inside.
 
     Parameters
@@ -506,7 +506,7 @@ def drop_impact(
     **overrides: Any,
 ) -> Scene:
     """The paper's case: a drop of diameter D hitting a flat wall at speed
-    U = sqrt(We sigma / (rho D)) (PHYSICS.md 10).
+    U = sqrt(We sigma / (rho D)) (docs/theory.md §10).
 
     Parameters
     ----------
@@ -523,13 +523,13 @@ def drop_impact(
     resolution : int
         Particle spacings across the diameter (D/dx).
     physics : Physics, optional
-        Replaces the defaults (PHYSICS.md 10.2: Riemann with limiter,
+        Replaces the defaults (docs/theory.md §10.2: Riemann with limiter,
         Morris viscosity, XSPH 0.3, Shepard every 20 steps, gradient
         correction, IIF, c0 (see ``sound_speed``), no-slip wall) plus Monaghan's
         artificial pressure 0.2: without it, neighbouring surface particles
         pair up under the IIF tension within a few hundred steps at We >=
         2000 (measured), which the clumping guard rejects. Splash particles
-        farther than 20 D from the impact point are frozen (PHYSICS.md 10.2).
+        farther than 20 D from the impact point are frozen (docs/theory.md §10.2).
     relax : bool
         Relax the drop alone first (no gravity, no wall, damped) for
         ``relax_time`` (default 20 R / c0).
@@ -538,7 +538,7 @@ def drop_impact(
     sound_speed : float, optional
         c0 in m/s. Default: the paper's 75 m/s, raised to 10 U when the
         impact is faster than 7.5 m/s, so that the Mach number stays below
-        0.1 (PHYSICS.md 3: c0 >= 10 U_max; a 10 m/s impact at 75 m/s clumps
+        0.1 (docs/theory.md §3: c0 >= 10 U_max; a 10 m/s impact at 75 m/s clumps
         at contact).
     """
     _check_dim(dim)
@@ -688,7 +688,7 @@ def oscillating_drop(
     **overrides: Any,
 ) -> Scene:
     """A drop given the mode-2 potential flow u = V0 x/R, v = -V0 y/R
-    (PHYSICS.md 11.3).
+    (docs/theory.md §11.3).
     Theory (2D): omega^2 = 6 sigma/(rho R^3), decay rate 4 nu/R^2;
     (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2.
 
@@ -757,7 +757,7 @@ def sessile_drop(
     smoothing_ratio: float = 1.3,
     **overrides: Any,
 ) -> Scene:
-    """A drop of area pi R^2 (2D) resting on a wall, no gravity (PHYSICS.md 11.6).
+    """A drop of area pi R^2 (2D) resting on a wall, no gravity (docs/theory.md §11.6).
 
     It starts as the lattice-filled circular cap of the requested angle and
     equal area; the wall IIF strength follows from ``contact_angle``.

@@ -23,7 +23,7 @@ CHECKPOINT_VERSION = 1
 
 class StabilityWarning(UserWarning):
     """A stability guard saw a hazard that is not (yet) fatal: compression
-    above 5 %, particles closer than 0.4 dx (PHYSICS.md 12)."""
+    above 5 %, particles closer than 0.4 dx (docs/theory.md §12)."""
 
 
 class CalibrationWarning(UserWarning):
@@ -248,7 +248,7 @@ class Simulation:
         return p
 
     def set_guard_limits(self, **limits: float) -> None:
-        """Change stability-guard thresholds (PHYSICS.md 12).
+        """Change stability-guard thresholds (docs/theory.md §12).
 
         Parameters
         ----------
@@ -261,7 +261,7 @@ class Simulation:
         self._engine.set_guard_limits(**limits)
 
     def diagnostics(self) -> Dict[str, Any]:
-        """Hazard counters and time-step information (PHYSICS.md 12).
+        """Hazard counters and time-step information (docs/theory.md §12).
 
         Returns
         -------
@@ -310,7 +310,7 @@ class Simulation:
         quantity : {"pressure", "density"}
             What to sample.
         particles : {"fluid", "wall", "all"}
-            Which particles enter the interpolation (PHYSICS.md 10.3).
+            Which particles enter the interpolation (docs/theory.md §10.3).
         interval : float, optional
             Sampling interval in s (shared by all probes; default 20 dt).
         min_support : float

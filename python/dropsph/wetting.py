@@ -1,4 +1,4 @@
-"""Contact-angle diagnostics for sessile drops (PHYSICS.md 11.6).
+"""Contact-angle diagnostics for sessile drops (docs/theory.md §11.6).
 
 The measured angle comes from a circle (2D) or sphere (3D) fitted to the
 free-surface particles that lie more than ``2h`` above the wall surface
@@ -190,7 +190,7 @@ def contact_angle_details(
         ``dx``, ``smoothing_length`` and ``wall_surface``.
     clearance : float
         Only surface particles more than ``clearance * h`` above the wall
-        surface enter the fit (PHYSICS.md 11.6: 2h).
+        surface enter the fit (docs/theory.md §11.6: 2h).
     surface_offset : float
         Added to the fitted radius, in dx (particle centre to boundary).
     method, sector : see :func:`free_surface_particles`.
@@ -242,7 +242,7 @@ def contact_angle_details(
 def fit_contact_angle(sim: Any = None, **kwargs: Any) -> float:
     """Equilibrium contact angle (degrees) of a sessile drop: circle fit to the
     free-surface particles more than 2h above the wall, cos(theta) =
-    -(y_c - y_s)/R_c (PHYSICS.md 11.6).
+    -(y_c - y_s)/R_c (docs/theory.md §11.6).
 
     Parameters
     ----------

@@ -35,7 +35,7 @@ pub fn potential(r_over_h: f64) -> f64 {
     }
 }
 
-/// Mean-field first guess s0 for sigma (PHYSICS.md 7.2).
+/// Mean-field first guess s0 for sigma (docs/theory.md §7.2).
 pub fn mean_field_strength(sigma: f64, dx: f64, h: f64, dim: usize) -> f64 {
     let ratio = dx / h;
     if dim == 2 {
@@ -69,7 +69,7 @@ pub const CALIBRATION: &[(KernelKind, usize, f64, f64, f64)] = &[
 ];
 
 /// Contact-angle calibration: measured (s_fw/s_ff, theta in degrees)
-/// pairs from sessile drops (PHYSICS.md 11.6), theta decreasing. Empty
+/// pairs from sessile drops (docs/theory.md §11.6), theta decreasing. Empty
 /// means the mean-field law cos(theta) = 2 s_fw/s_ff - 1 is used.
 pub const CONTACT_ANGLE_TABLE: &[(f64, f64)] = &[];
 

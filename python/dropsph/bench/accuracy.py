@@ -2,7 +2,7 @@
 
 For each configuration (flux, correction, kernel, integrator) and each
 reference case at three resolutions, one run measures the error against the
-case's reference answer (PHYSICS.md 11) and the cost (wall time, time per
+case's reference answer (docs/theory.md §11) and the cost (wall time, time per
 particle-step, steps taken, peak memory of the run's own process). Each run
 is a fresh process, so peak memory is the run's own and runs do not share
 caches. Output: ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
