@@ -24,15 +24,14 @@ VENV = Path(os.environ.get("DROPSPH_PEER_VENV", Path.home() / ".cache" / "dropsp
 
 
 def _peer_script() -> Path:
+    """PySPH's side of the benchmark, ``benches/peers/pysph_dam_break.py`` of the
+    source checkout (it is not part of the installed package)."""
     here = Path(__file__).resolve()
     for parent in here.parents:
-        cand = parent / "shared" / "peers" / "pysph_dam_break.py"
+        cand = parent / "benches" / "peers" / "pysph_dam_break.py"
         if cand.exists():
             return cand
-        cand = parent.parent / "shared" / "peers" / "pysph_dam_break.py"
-        if cand.exists():
-            return cand
-    raise FileNotFoundError("shared/peers/pysph_dam_break.py not found beside the checkout")
+    raise FileNotFoundError("benches/peers/pysph_dam_break.py not found: run the peer benchmark from a source checkout")
 
 
 def ensure_pysph() -> Path:
