@@ -65,9 +65,9 @@ rm -rf "$WORK/run/tests" "$WORK/run/examples"
 cp -r "$SRC/tests" "$SRC/examples" "$WORK/run/"
 find "$WORK/run" -name __pycache__ -prune -exec rm -rf {} +
 SUBSET=(
-    tests/test_foundation_views.py
-    tests/test_foundation_errors.py
-    tests/test_foundation_determinism.py
+    tests/test_api_views.py
+    tests/test_api_errors.py
+    tests/test_determinism_threads.py
     tests/test_checkpoint.py
     tests/test_io_vtk.py
     tests/test_impact_3d.py

@@ -1,4 +1,4 @@
-"""Shared fixtures of the Foundation and Numerics test suites.
+"""Shared fixtures of the simulation tests.
 
 Every simulation test in this directory runs at deliberately coarse
 resolution so that the default (non-slow) suite stays within a few minutes

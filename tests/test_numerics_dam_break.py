@@ -1,12 +1,12 @@
-"""The Foundation's dam break (docs/theory.md §11.5) with each formulation and
-correction switch of the Numerics issue: classical WCSPH (Monaghan
-alpha = 0.1, the Foundation test's physics), and Riemann-SPH with Shepard
+"""The dam break (docs/theory.md §11.5) with each formulation and
+correction switch: classical WCSPH (Monaghan alpha = 0.1, the physics of
+test_dam_break_front.py), and Riemann-SPH with Shepard
 re-initialisation every 20 steps, with the kernel-gradient correction, and with XSPH epsilon = 0.3 (each on its
 own, the rest at the builder's defaults). The Riemann formulation with the
 limiter and no correction is the builder's default (the same cached runs as
-test_foundation_dam_break.py are reused here).
+test_dam_break_front.py are reused here).
 
-Coarse dx = a/20, as in the Foundation test; tolerances are the same
+Coarse dx = a/20, as in test_dam_break_front.py; tolerances are the same
 (10 % of Martin & Moyce for T <= 3.4, Ritter slope limit 2, no penetration,
 bitwise-constant masses).
 """
@@ -48,7 +48,7 @@ def test_dam_break_front_within_10_percent_with_each_switch(dam_break, variant, 
         request.applymarker(pytest.mark.xfail(reason=RIEMANN_LEAD, strict=False))
     r = dam_break(20, **VARIANTS[variant])
     rel = r["Z_mm"] / scenes.MARTIN_MOYCE[:, 1] - 1
-    # 10 %: docs/theory.md §11.5, unchanged from the Foundation test; NaN (a
+    # 10 %: docs/theory.md §11.5, as in test_dam_break_front.py; NaN (a
     # Martin & Moyce time not reached because the run stopped) fails too.
     assert r["error"] is None and np.all(np.abs(rel) <= 0.10), dam_front_report(r)
 
@@ -59,7 +59,7 @@ def test_dam_break_ritter_limit_penetration_and_mass_with_each_switch(dam_break,
                      "(measured 2026-12-15; the guard allows 0.5 dx)"))
     r = dam_break(20, **VARIANTS[variant])
     T, Z = r["T"], r["Z"]
-    # front speed over windows of 0.5 in T (see the Foundation test) below
+    # front speed over windows of 0.5 in T (see test_dam_break_front.py) below
     # the Ritter limit dZ/dT = 2
     slope = (Z[5:] - Z[:-5]) / (T[5:] - T[:-5])
     assert slope.max() < 2.0, f"max dZ/dT = {slope.max():.3f}"

@@ -14,7 +14,7 @@ from dropsph import scenes
 A = 0.05715
 
 CASES = {
-    # the Foundation's dam break, builder defaults
+    # the dam break, builder defaults
     "dam_break_default": lambda: scenes.dam_break(dx=A / 20),
     "dam_break_classic": lambda: scenes.dam_break(dx=A / 20, formulation="classic"),
     # every switch on: Riemann (unlimited, the paper's solver), XSPH,

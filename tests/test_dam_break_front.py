@@ -1,9 +1,7 @@
-"""Dam break 2D (docs/theory.md §11.5) with the Foundation's physics: classical
-WCSPH (Monaghan artificial viscosity alpha = 0.1, the classic default),
-c0 = 20 sqrt(2 g a), Adami walls, midpoint predictor-corrector, as the
-Foundation issue specifies it. The Riemann formulation (the builder's
-default) and each correction switch of the Numerics issue are checked on the
-same case in test_numerics_dam_break.py; the Riemann front runs further
+"""Dam break 2D (docs/theory.md §11.5) with classical WCSPH (Monaghan
+artificial viscosity alpha = 0.1, the classic default), c0 = 20 sqrt(2 g a),
+Adami walls, midpoint predictor-corrector. The Riemann formulation (the
+builder's default) and each correction switch are checked on the same case in test_numerics_dam_break.py; the Riemann front runs further
 ahead (+9-15 % at T <= 1.22, the limiter leaves the expanding surge toe
 almost undissipated) and is a known deviation there.
 
@@ -32,7 +30,7 @@ def front_errors(r):
     return r["Z_mm"] / scenes.MARTIN_MOYCE[:, 1] - 1
 
 
-#: The Foundation physics: classical WCSPH with Monaghan artificial viscosity.
+#: Classical WCSPH with Monaghan artificial viscosity.
 CLASSIC = dict(formulation="classic")
 
 
