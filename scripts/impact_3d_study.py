@@ -11,7 +11,7 @@ t*; writes
   (failures recorded with their error);
 * ``docs/impact_3d_series.csv``: D*(t*) of every case.
 
-The README's 3D section was produced by::
+The 3D records in docs/validation.md (section 2) were produced by::
 
     RAYON_NUM_THREADS=1 nice python scripts/impact_3d_study.py --we 100 200 483 760 --resolution 16
 

@@ -1,5 +1,6 @@
-//! dropsph: Riemann-solver SPH with inter-particle-interaction-force surface
-//! tension, for drops hitting walls and other free-surface flows.
+//! dropsph: Riemann-solver SPH with surface tension (continuum surface force
+//! by default, the paper's inter-particle interaction force as an option),
+//! for drops hitting walls and other free-surface flows.
 //!
 //! Reproduces Su, Ma, Liu & Chang, Acta Phys. Sin. 62, 064702 (2013). The
 //! physics follows docs/theory.md (the paper's equations, reconstructed); each

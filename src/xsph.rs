@@ -142,7 +142,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
 /// of v* (a drift from high to low pressure, independent of velocity) has no
 /// transpose and stays. Opt-in: the smoothing also weakens the IIF core's
 /// pair repulsion, and a spinning detached droplet still gains energy (see
-/// the README's measurements).
+/// the measurements in docs/validation.md).
 pub struct XsphForcePass<F> {
     pub flux: F,
     /// Square of the far-field radius (infinity when off): particles

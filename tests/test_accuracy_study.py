@@ -23,7 +23,7 @@ def test_study_writes_table_and_plot(tmp_path):
     assert "| config |" in (tmp_path / "accuracy.md").read_text()
 
 
-@pytest.mark.xfail(strict=False, reason="known (README, open): the Riemann hydrostatic L2 error at t = 5 sqrt(H/g) "
+@pytest.mark.xfail(strict=False, reason="known (docs/validation.md, open): the Riemann hydrostatic L2 error at t = 5 sqrt(H/g) "
                    "rises with resolution, 0.19%, 0.32%, 0.35% at H/10, H/15, H/20 (a pressure deficit growing with "
                    "the step count, also after a damped settling phase); classic WCSPH converges (1.2% -> 0.53%)")
 def test_hydrostatic_error_falls_with_resolution():

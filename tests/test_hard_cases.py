@@ -69,7 +69,7 @@ def test_fast_impacts_to_t3_hold_their_energy_without_xsph(case):
     with a smoothed velocity, so the IIF pair potential changes without the
     matching work (measured with XSPH 0.3: +2.6% of the impact kinetic
     energy at We 2000, +0.9% at 10 m/s; without it within 0.1%; see
-    test_numerics_conservation's XSPH-IIF blob and the README)."""
+    test_numerics_conservation's XSPH-IIF blob and docs/validation.md)."""
     sim, masses, e0 = _run_impact(t_star=3.0, resolution=40, energy=True, xsph=0.0, **case)
     fl = sim.fluid()
     ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
@@ -126,7 +126,7 @@ def test_peer_failure_case_full_resolution(preset):
     free-surface particles at the top of the column (Riemann, step ~4800) or
     in the run-up on the right wall (classic, step ~13 000) pair up closer
     than 0.1 dx and the clumping guard stops the run by name (measured
-    2026-12-15, README)."""
+    2026-12-15, docs/validation.md)."""
     sim = Simulation(_peer_dam_break(0.0125, _peer_physics(preset, shifting=2.0)))
     dt0 = sim.dt
     with warnings.catch_warnings():

@@ -1,5 +1,5 @@
 """Issue 9: the 3D beta_max study script runs end to end at tiny size and
-writes its figure and tables (the README's numbers come from a full run)."""
+writes its figure and tables (the numbers in docs/validation.md come from a full run)."""
 
 import csv
 import os

@@ -34,7 +34,7 @@ def variant(request):
     return request.param
 
 
-RIEMANN_LEAD = ("known deviation (README, open; issue 3 blocked): Riemann-SPH leads Martin & Moyce by 9-12% at "
+RIEMANN_LEAD = ("known deviation (docs/validation.md, open): Riemann-SPH leads Martin & Moyce by 9-12% at "
                 "T <= 1.22 at a/20 with every correction switch, +14.5% at a/40; classical WCSPH with little "
                 "dissipation (alpha = 0.02) converges to the same front (+14% at a/30 and a/40), so this is the "
                 "low-dissipation answer, not a Riemann artefact; only alpha = 0.1 stays within 10%. The "
@@ -55,7 +55,7 @@ def test_dam_break_front_within_10_percent_with_each_switch(dam_break, variant, 
 
 def test_dam_break_ritter_limit_penetration_and_mass_with_each_switch(dam_break, variant, request):
     if variant == "classic":
-        request.applymarker(pytest.mark.xfail(strict=False, reason="known (README, open): classic WCSPH lets fluid cross the wall surface by 0.004 dx "
+        request.applymarker(pytest.mark.xfail(strict=False, reason="known (docs/validation.md, open): classic WCSPH lets fluid cross the wall surface by 0.004 dx "
                      "(measured 2026-12-15; the guard allows 0.5 dx)"))
     r = dam_break(20, **VARIANTS[variant])
     T, Z = r["T"], r["Z"]

@@ -79,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with one sub-parser per registered command."""
     parser = argparse.ArgumentParser(
         prog="python -m dropsph",
-        description="dropsph: Riemann-SPH with IIF surface tension for drop impact on walls.",
+        description="dropsph: Riemann-SPH with surface tension (CSF, or the paper's IIF) for drop impact on walls.",
     )
     from . import __version__
 

@@ -32,7 +32,7 @@ from .simulation import Simulation, StabilityWarning
 #: default cases (We 483 and 760, 2D, to t* = 5) take about 1.5 min on 2
 #: cores. docs/theory.md §10.2 recommends 80 for converged results (about 10 min
 #: per case); at 40 the current core stops at t* ~ 4.8 on a wall-penetration
-#: guard (see the README).
+#: guard (see docs/validation.md).
 DEFAULT_RESOLUTION = 30
 
 #: Default Weber numbers of the main job (the paper's two cases).

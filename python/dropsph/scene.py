@@ -151,7 +151,7 @@ class Physics:
         potential. Default False: it holds the energy of most fast impacts
         to 0.2%, but a spinning detached droplet still gains energy and the
         smoothed force weakens the IIF core's pair repulsion (measurements
-        in the README's known issues). Not in the paper.
+        in docs/validation.md, section 5). Not in the paper.
     far_field_radius : float or None
         Fluid particles farther than this from the origin (m) are held at
         rest and counted in ``diagnostics()["far_field_frozen"]``

@@ -277,7 +277,7 @@ def taylor_green(
         Replaces the builder's default physics: Riemann-SPH with the limiter
         at eta = 0.5, Morris viscosity nu = U L / Re, background pressure
         rho0 U^2, and particle shifting A = 15. Both departures from the
-        global defaults are measured (README): the square lattice breaks up
+        global defaults are measured (docs/validation.md): the square lattice breaks up
         at the hyperbolic stagnation points without shifting (decay rate
         +140 % at L/dx = 25), and the limiter's dissipation, about
         rho eta |du| h per pair, is a numerical viscosity comparable to
