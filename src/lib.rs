@@ -22,6 +22,7 @@
 //! - [`integrator`] midpoint predictor-corrector and adaptive dt
 //! - [`pipeline`] passes, the shared context, timings
 //! - [`scene`] scene description and validation
+//! - [`options`] the physics options: names, kinds, defaults, docs
 //! - [`simulation`] the stepping loop, guards and roll-back
 //! - [`diagnostics`] counters and finite-value checks
 //! - [`guards`] run-time stability guards (penetration, compression, clumping)
@@ -55,6 +56,7 @@ pub mod guards;
 pub mod integrator;
 pub mod kernel;
 pub mod neighbours;
+pub mod options;
 pub mod particles;
 pub mod pipeline;
 pub mod riemann;

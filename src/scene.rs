@@ -30,8 +30,10 @@ pub enum IntegratorKind {
     PredictEvaluateCorrect,
 }
 
-/// The physics switches and numbers of a scene. Units SI.
-#[derive(Clone, Debug)]
+/// The physics switches and numbers of a scene. Units SI. Each field is an
+/// option of `options::PHYSICS_OPTIONS`, which holds its name, default, unit
+/// and doc for the bindings and the Python layer.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PhysicsConfig {
     pub formulation: Formulation,
     pub riemann_limiter: bool,

@@ -2,14 +2,13 @@
 
 use super::{DivergenceError, SceneError, StabilityError};
 use crate::error::SimError;
+use crate::options::{self, NoneMeans, OptionKind, Value, PHYSICS_OPTIONS};
 use crate::particles::Vector;
-use crate::pipeline::WallSlip;
-use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
-use crate::surface_tension::SurfaceTensionModel;
+use crate::scene::PhysicsConfig;
 use numpy::PyReadonlyArray2;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 pub fn to_pyerr(py: Python<'_>, e: SimError) -> PyErr {
     let msg = e.to_string();
@@ -64,130 +63,79 @@ fn get<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str) -> PyR
     }
 }
 
-pub const PHYSICS_KEYS: &[&str] = &[
-    "formulation",
-    "riemann_limiter",
-    "limiter_eta",
-    "artificial_viscosity",
-    "artificial_viscosity_beta",
-    "viscosity",
-    "wall_slip",
-    "shepard_every",
-    "gradient_correction",
-    "energy",
-    "xsph",
-    "gravity",
-    "sound_speed",
-    "cfl",
-    "surface_tension",
-    "surface_tension_model",
-    "contact_angle",
-    "reference_speed",
-    "wall_pressure_floor",
-    "background_pressure",
-    "integrator",
-    "hydrostatic_balance",
-    "xsph_energy_consistent",
-    "far_field_radius",
-    "tensile_correction",
-    "shifting",
-    "damping",
-];
-
+/// The option dictionary of `Physics.resolved` into a config: one loop over
+/// the schema, extracting the Python type each option's kind needs. A
+/// missing key or None keeps the core's default (which is None for every
+/// `Option` field).
 pub fn physics(d: &Bound<'_, PyDict>) -> PyResult<PhysicsConfig> {
+    let py = d.py();
     for k in d.keys() {
         let k: String = k.extract()?;
-        if !PHYSICS_KEYS.contains(&k.as_str()) {
-            return Err(scene_err(&k, format!("unknown physics option; known options: {}", PHYSICS_KEYS.join(", "))));
+        if options::find(&k).is_none() {
+            return Err(to_pyerr(py, options::unknown(&k)));
         }
     }
     let mut p = PhysicsConfig::default();
-    if let Some(f) = get::<String>(d, "formulation")? {
-        p.formulation = match f.as_str() {
-            "riemann" => Formulation::Riemann,
-            "classic" => Formulation::Classic,
-            _ => return Err(scene_err("formulation", format!("must be 'riemann' or 'classic', got '{f}'"))),
+    for o in PHYSICS_OPTIONS {
+        let name = o.name;
+        let stored = match o.kind {
+            OptionKind::Bool => get::<bool>(d, name)?.map(|v| options::set(&mut p, name, Value::Bool(v))),
+            OptionKind::Float | OptionKind::SignedFloat => {
+                get::<f64>(d, name)?.map(|v| options::set(&mut p, name, Value::Float(v)))
+            }
+            OptionKind::Steps => get::<i64>(d, name)?.map(|v| options::set(&mut p, name, Value::Steps(v))),
+            OptionKind::Choice(_) => get::<String>(d, name)?.map(|v| options::set(&mut p, name, Value::Choice(&v))),
+            OptionKind::Vector => get::<Vec<f64>>(d, name)?.map(|v| options::set(&mut p, name, Value::Vector(&v))),
         };
-    }
-    if let Some(v) = get(d, "riemann_limiter")? {
-        p.riemann_limiter = v;
-    }
-    if let Some(v) = get(d, "limiter_eta")? {
-        p.limiter_eta = v;
-    }
-    if let Some(v) = get(d, "artificial_viscosity")? {
-        p.artificial_viscosity = v;
-    }
-    if let Some(v) = get(d, "artificial_viscosity_beta")? {
-        p.artificial_viscosity_beta = v;
-    }
-    p.viscosity = get(d, "viscosity")?;
-    if let Some(s) = get::<String>(d, "wall_slip")? {
-        p.wall_slip = match s.as_str() {
-            "no-slip" => WallSlip::NoSlip,
-            "free-slip" => WallSlip::FreeSlip,
-            _ => return Err(scene_err("wall_slip", format!("must be 'no-slip' or 'free-slip', got '{s}'"))),
-        };
-    }
-    if let Some(v) = get::<i64>(d, "shepard_every")? {
-        if v < 0 {
-            return Err(scene_err("shepard_every", format!("must be >= 0 steps, got {v}")));
-        }
-        p.shepard_every = v as u64;
-    }
-    if let Some(v) = get(d, "gradient_correction")? {
-        p.gradient_correction = v;
-    }
-    if let Some(v) = get(d, "damping")? {
-        p.damping = v;
-    }
-    if let Some(v) = get(d, "shifting")? {
-        p.shifting = v;
-    }
-    if let Some(v) = get(d, "tensile_correction")? {
-        p.tensile_correction = v;
-    }
-    if let Some(v) = get(d, "hydrostatic_balance")? {
-        p.hydrostatic_balance = v;
-    }
-    if let Some(v) = get(d, "xsph_energy_consistent")? {
-        p.xsph_energy_consistent = v;
-    }
-    p.far_field_radius = get(d, "far_field_radius")?;
-    if let Some(v) = get(d, "energy")? {
-        p.energy = v;
-    }
-    if let Some(v) = get(d, "xsph")? {
-        p.xsph = v;
-    }
-    if let Some(v) = get::<Vec<f64>>(d, "gravity")? {
-        p.gravity = v;
-    }
-    p.sound_speed = get(d, "sound_speed")?;
-    if let Some(v) = get(d, "cfl")? {
-        p.cfl = v;
-    }
-    p.surface_tension = get(d, "surface_tension")?;
-    if let Some(m) = get::<String>(d, "surface_tension_model")? {
-        p.surface_tension_model = SurfaceTensionModel::parse(&m).ok_or_else(|| {
-            scene_err("surface_tension_model", format!("must be 'csf' or 'iif_paper', got '{m}'"))
-        })?;
-    }
-    if let Some(v) = get(d, "contact_angle")? {
-        p.contact_angle = v;
-    }
-    p.reference_speed = get(d, "reference_speed")?;
-    p.wall_pressure_floor = get(d, "wall_pressure_floor")?;
-    if let Some(v) = get(d, "background_pressure")? {
-        p.background_pressure = v;
-    }
-    if let Some(s) = get::<String>(d, "integrator")? {
-        p.integrator = match s.as_str() {
-            "midpoint" => IntegratorKind::Midpoint,
-            "kdk" => IntegratorKind::KickDriftKick,
-            "pec" => IntegratorKind::PredictEvaluateCorrect,
-            _ => return Err(scene_err("integrator", format!("must be 'midpoint', 'kdk' or 'pec', got '{s}'"))),
-        };
+        stored.transpose().map_err(|e| to_pyerr(py, e))?;
     }
     Ok(p)
+}
+
+fn value_to_py<'py>(py: Python<'py>, v: Value<'_>) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::None => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Float(x) => x.into_pyobject(py)?.into_any(),
+        Value::Steps(n) => n.into_pyobject(py)?.into_any(),
+        Value::Choice(c) => c.into_pyobject(py)?.into_any(),
+        Value::Vector(g) => PyTuple::new(py, g)?.into_any(),
+    })
+}
+
+/// `options::PHYSICS_OPTIONS` as a list of plain dicts (see `_core.pyi`).
+#[pyfunction]
+pub fn physics_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    for o in PHYSICS_OPTIONS {
+        let d = PyDict::new(py);
+        d.set_item("name", o.name)?;
+        d.set_item("kind", o.kind.name())?;
+        d.set_item("optional", o.optional)?;
+        d.set_item("default", value_to_py(py, o.default)?)?;
+        d.set_item("choices", PyTuple::new(py, o.kind.choices())?)?;
+        d.set_item("unit", o.unit)?;
+        d.set_item("doc", o.doc)?;
+        d.set_item("details", o.details)?;
+        let none_means = PyDict::new(py);
+        match o.none_means {
+            NoneMeans::Itself => none_means.set_item("rule", "itself")?,
+            NoneMeans::ByChoice { option, values } => {
+                none_means.set_item("rule", "by_choice")?;
+                none_means.set_item("option", option)?;
+                let m = PyDict::new(py);
+                for &(c, v) in values {
+                    m.set_item(c, v)?;
+                }
+                none_means.set_item("values", m)?;
+            }
+            NoneMeans::StandardGravity(g) => {
+                none_means.set_item("rule", "standard_gravity")?;
+                none_means.set_item("magnitude", g)?;
+            }
+        }
+        d.set_item("none_means", none_means)?;
+        out.append(d)?;
+    }
+    Ok(out)
 }

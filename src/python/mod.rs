@@ -41,6 +41,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(engine::get_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(engine::iif_force_law, m)?)?;
     m.add_function(wrap_pyfunction!(engine::iif_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(convert::physics_options, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
