@@ -13,151 +13,24 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
+from . import _options
 from ._core import SceneError
 
-STANDARD_GRAVITY = 9.81
-
-#: Every option of :class:`Physics` with its default. ``None`` for
+#: Every option of :class:`Physics` with its default, from the core's option
+#: table (src/options.rs, ``_core.physics_options()``). ``None`` for
 #: ``gravity`` means standard gravity along -y (2D) or -z (3D); ``None`` for
 #: ``artificial_viscosity`` means 0 for the Riemann formulation (its own
 #: dissipation plays that role) and 0.1 for the classic one (as PySPH) (PHYSICS.md 5.1).
-PHYSICS_DEFAULTS: Dict[str, Any] = {
-    "formulation": "riemann",
-    "riemann_limiter": True,
-    "limiter_eta": 3.0,
-    "artificial_viscosity": None,
-    "artificial_viscosity_beta": 0.0,
-    "viscosity": None,
-    "wall_slip": "no-slip",
-    "shepard_every": 0,
-    "gradient_correction": False,
-    "energy": False,
-    "xsph": 0.0,
-    "gravity": None,
-    "sound_speed": None,
-    "cfl": 0.25,
-    "surface_tension": None,
-    "surface_tension_model": "csf",
-    "contact_angle": 90.0,
-    "reference_speed": None,
-    "wall_pressure_floor": None,
-    "background_pressure": 0.0,
-    "integrator": "midpoint",
-    "hydrostatic_balance": True,
-    "xsph_energy_consistent": False,
-    "far_field_radius": None,
-    "tensile_correction": 0.0,
-    "shifting": 0.0,
-    "damping": 0.0,
-}
+PHYSICS_DEFAULTS: Dict[str, Any] = dict(_options.DEFAULTS)
 
-_CHOICES = {
-    "formulation": ("riemann", "classic"),
-    "wall_slip": ("no-slip", "free-slip"),
-    "integrator": ("midpoint", "kdk", "pec"),
-    "surface_tension_model": ("csf", "iif_paper"),
-}
-_BOOLS = ("riemann_limiter", "gradient_correction", "energy", "hydrostatic_balance", "xsph_energy_consistent")
-_OPTIONAL_FLOATS = ("viscosity", "sound_speed", "surface_tension", "reference_speed", "artificial_viscosity",
-                    "wall_pressure_floor", "far_field_radius")
-#: Pressures, which may be negative.
-_SIGNED = ("background_pressure", "wall_pressure_floor")
-_FLOATS = ("damping", "shifting", "tensile_correction", "limiter_eta", "artificial_viscosity_beta", "xsph", "cfl", "contact_angle", "background_pressure")
+STANDARD_GRAVITY: float = _options.OPTIONS["gravity"]["none_means"]["magnitude"]
 
 
 class Physics:
-    """The physics switches of a scene (SI units).
-
-    Parameters
-    ----------
-    formulation : {"riemann", "classic"}
-        Riemann-solver SPH (paper eqs. 3-4) or classical WCSPH.
-    riemann_limiter : bool
-        Low-dissipation limiter of Zhang, Hu & Adams 2017 (True) or the
-        paper's full acoustic solver (False).
-    limiter_eta : float
-        Limiter coefficient eta (default 3).
-    artificial_viscosity : float or None
-        Monaghan alpha; None = 0 (Riemann) or 0.1 (classic).
-    artificial_viscosity_beta : float
-        Monaghan beta.
-    viscosity : float or None
-        Dynamic viscosity mu in Pa s (Morris laminar term); None = off.
-    wall_slip : {"no-slip", "free-slip"}
-        Viscous wall condition.
-    shepard_every : int
-        Shepard density re-initialisation every N steps; 0 = off.
-    gradient_correction : bool
-        Kernel-gradient correction (paper eqs. 13-14).
-    energy : bool
-        Integrate the internal energy equation (diagnostic only).
-    xsph : float
-        XSPH epsilon; 0 = off.
-    gravity : sequence of float or None
-        Gravity vector in m/s^2; None = standard gravity along -y (2D) or
-        -z (3D); a zero vector switches the gravity pass off.
-    sound_speed : float or None
-        Artificial sound speed c0 in m/s; None = chosen from the scene.
-    cfl : float
-        Courant number of the acoustic time-step limit.
-    surface_tension : float or None
-        Physical surface tension sigma in N/m; None = off (no surface pass,
-        no surface fields).
-    surface_tension_model : {"csf", "iif_paper"}
-        How sigma acts. ``"csf"`` (default): continuum surface force for a
-        free surface (colour-gradient normal, reproducing-divergence
-        curvature, force -sigma kappa n, contact angle imposed on the normal
-        at the wall); it obeys Laplace's law and oscillates at Rayleigh's
-        period. ``"iif_paper"``: the paper's pairwise force (eq. 16) at
-        range 2h with its mean-field strength, kept to reproduce the paper;
-        its drops behave as a crystal (negative Laplace slope, no
-        oscillation; docs/calibration.md).
-    contact_angle : float
-        Equilibrium contact angle in degrees.
-    reference_speed : float or None
-        Expected peak flow speed in m/s, used by the automatic sound speed.
-    background_pressure : float
-        Pressure in Pa added to the EOS (Taylor-Green only).
-    wall_pressure_floor : float or None
-        Lower bound in Pa of the extrapolated wall pressure (PHYSICS.md 8).
-        None: the rest-state pressure p(rho0) without surface tension, so a
-        wall never pulls on the fluid (unbounded, the wall beside a free
-        surface sucks the fluid in); no bound with surface tension, whose
-        rest state is under tension. ``scenes.drop_impact`` sets the relaxed
-        drop's interior pressure.
-    integrator : {"midpoint", "kdk", "pec"}
-        Time integrator: explicit midpoint predictor-corrector (two rate
-        evaluations per step, PHYSICS.md 9), kick-drift-kick velocity
-        Verlet (one evaluation per step; unstable with the classic
-        formulation at cfl 0.25, measured) or PySPH-style
-        predict-evaluate-correct (the midpoint scheme whose predictor reuses
-        the previous mid-point rates: one evaluation per step).
-    tensile_correction : float
-        Monaghan 2000 artificial-pressure coefficient against clumping at
-        negative pressure (0 = off, 0.2 typical).
-    shifting : float
-        Particle-shifting coefficient A (Lind 2012 / Skillen 2013; 0 = off,
-        2 typical): keeps the particle distribution uniform; not in the paper.
-    damping : float
-        Fraction of every fluid velocity removed after each step, in [0, 1)
-        (0 = off; 0.02 relaxes a drop before impact, PHYSICS.md 10.2).
-    hydrostatic_balance : bool
-        Keep the Riemann density diffusion from acting on the hydrostatic
-        pressure gradient (well-balanced; default True, only with gravity).
-    xsph_energy_consistent : bool
-        With XSPH and surface tension both on, also smooth the IIF and
-        gravity forces with the transpose of the XSPH map (an extra pass,
-        ``xsph_force``), so XSPH no longer creates energy from the IIF pair
-        potential. Default False: it holds the energy of most fast impacts
-        to 0.2%, but a spinning detached droplet still gains energy and the
-        smoothed force weakens the IIF core's pair repulsion (measurements
-        in the README's known issues). Not in the paper.
-    far_field_radius : float or None
-        Fluid particles farther than this from the origin (m) are held at
-        rest and counted in ``diagnostics()["far_field_frozen"]``
-        (PHYSICS.md 10.2: 20 D for the drop impact, whose builder sets it);
-        None = off.
-    """
+    # the parameter list is built from the core's option table (src/options.rs),
+    # so it names every option with its kind, unit and default; help(Physics)
+    # shows it
+    __doc__ = "The physics switches of a scene (SI units).\n\n" + _options.docstring_parameters()
 
     __slots__ = tuple(PHYSICS_DEFAULTS)
 
@@ -168,43 +41,46 @@ class Physics:
             self._set(name, value)
 
     def _set(self, name: str, value: Any) -> None:
-        if name not in PHYSICS_DEFAULTS:
+        # the checks follow the option's kind in the core's table, so they
+        # match what the core accepts; the messages name the option
+        spec = _options.OPTIONS.get(name)
+        if spec is None:
             close = difflib.get_close_matches(name, PHYSICS_DEFAULTS, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise SceneError(f"{name}: unknown physics option{hint}; known: {', '.join(PHYSICS_DEFAULTS)}")
-        if name in _CHOICES:
-            if value not in _CHOICES[name]:
-                raise SceneError(f"{name}: must be one of {_CHOICES[name]}, got {value!r}")
-        elif name in _BOOLS:
+        kind = spec["kind"]
+        if value is None and spec["optional"]:
+            pass
+        elif kind == "choice":
+            if value not in spec["choices"]:
+                raise SceneError(f"{name}: must be one of {spec['choices']}, got {value!r}")
+        elif kind == "bool":
             if not isinstance(value, (bool, np.bool_)):
                 raise TypeError(f"{name}: must be a bool, got {type(value).__name__}")
             value = bool(value)
-        elif name == "shepard_every":
+        elif kind == "steps":
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise TypeError(f"shepard_every: must be an int number of steps, got {type(value).__name__}")
+                raise TypeError(f"{name}: must be an int number of steps, got {type(value).__name__}")
             if value < 0:
-                raise SceneError(f"shepard_every: must be >= 0, got {value}")
+                raise SceneError(f"{name}: must be >= 0, got {value}")
             value = int(value)
-        elif name == "gravity":
-            if value is not None:
-                try:
-                    g = np.asarray(value, dtype=float)
-                except (TypeError, ValueError):
-                    raise TypeError(f"gravity: must be a sequence of 2 or 3 numbers in m/s^2, got {value!r}") from None
-                if g.ndim != 1 or g.size not in (2, 3) or not np.all(np.isfinite(g)):
-                    raise SceneError(f"gravity: must be 2 or 3 finite components in m/s^2, got {value!r}")
-                value = tuple(float(x) for x in g)
-        elif name in _OPTIONAL_FLOATS or name in _FLOATS:
-            if value is None and name in _OPTIONAL_FLOATS:
-                pass
-            else:
-                if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                    raise TypeError(f"{name}: must be a number, got {type(value).__name__}")
-                value = float(value)
-                if not np.isfinite(value):
-                    raise SceneError(f"{name}: must be finite, got {value}")
-                if name not in _SIGNED and value < 0:
-                    raise SceneError(f"{name}: must be >= 0, got {value}")
+        elif kind == "vector":
+            unit = spec["unit"]
+            try:
+                g = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                raise TypeError(f"{name}: must be a sequence of 2 or 3 numbers in {unit}, got {value!r}") from None
+            if g.ndim != 1 or g.size not in (2, 3) or not np.all(np.isfinite(g)):
+                raise SceneError(f"{name}: must be 2 or 3 finite components in {unit}, got {value!r}")
+            value = tuple(float(x) for x in g)
+        else:  # float, signed_float
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise TypeError(f"{name}: must be a number, got {type(value).__name__}")
+            value = float(value)
+            if not np.isfinite(value):
+                raise SceneError(f"{name}: must be finite, got {value}")
+            if kind == "float" and value < 0:
+                raise SceneError(f"{name}: must be >= 0, got {value}")
         object.__setattr__(self, name, value)
 
     def __setattr__(self, name: str, value: Any) -> None:
@@ -290,13 +166,19 @@ class Physics:
         dict
         """
         d = self.to_dict()
-        if d["gravity"] is None:
-            d["gravity"] = (0.0, -STANDARD_GRAVITY) if dim == 2 else (0.0, 0.0, -STANDARD_GRAVITY)
-        if len(d["gravity"]) != dim:
-            raise SceneError(f"gravity: needs {dim} components for a {dim}D scene, got {d['gravity']}")
-        d["gravity"] = list(d["gravity"])
-        if d["artificial_viscosity"] is None:
-            d["artificial_viscosity"] = 0.1 if d["formulation"] == "classic" else 0.0
+        # the None defaults that stand for a value the core needs given
+        # (the option table's none_means)
+        for name, spec in _options.OPTIONS.items():
+            rule = spec["none_means"]
+            if d[name] is None and rule["rule"] == "standard_gravity":
+                g = rule["magnitude"]
+                d[name] = (0.0, -g) if dim == 2 else (0.0, 0.0, -g)
+            elif d[name] is None and rule["rule"] == "by_choice":
+                d[name] = rule["values"][d[rule["option"]]]
+            if spec["kind"] == "vector" and d[name] is not None:
+                if len(d[name]) != dim:
+                    raise SceneError(f"{name}: needs {dim} components for a {dim}D scene, got {d[name]}")
+                d[name] = list(d[name])
         return d
 
     def __eq__(self, other: object) -> bool:
