@@ -45,7 +45,9 @@ def test_effect_is_named_only_when_on(effect):
     assert _named(on, effect), on.passes()
     if effect != "gravity":
         # the pass of the effect ran and was timed
-        assert any(effect in key and calls > 0 for key, (sec, calls) in on.timings().items()) or effect in (
+        # the CSF's passes are surface_normal and surface_force
+        prefix = "surface" if effect == "surface_tension" else effect
+        assert any(prefix in key and calls > 0 for key, (sec, calls) in on.timings().items()) or effect in (
             "viscosity", "energy"), on.timings()
 
 

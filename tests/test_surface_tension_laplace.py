@@ -1,5 +1,5 @@
-"""Laplace pressure of static drops with the calibrated IIF strength
-(issue 4; docs/theory.md §7.3-7.4, 11.2).
+"""Laplace pressure of static drops under the paper's IIF (docs/theory.md
+§7.3-7.4, 11.2); the CSF cases are in test_surface_tension_csf.py.
 
 The drops are built with the plain physical sigma: the core must choose
 s_ff = kappa * s0 itself. The IIF carries a bulk-pressure offset, so the
@@ -27,6 +27,8 @@ SIGMA = 0.0728
 
 
 def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.25, **physics):
+    physics.setdefault("surface_tension_model", "iif_paper")
+    physics.setdefault("smoothing_ratio", 1.3)
     """Relax a static drop of radius n dx for at least t_min capillary times,
     then until |v|max < 0.01 sqrt(sigma/(rho R)) (docs/theory.md §7.4) or t_max.
     Returns p_in averaged over the last capillary time and the settling state."""
@@ -67,15 +69,15 @@ def laplace_series(dim, radii, dx, kernel="cubic", **kw):
 
 
 def test_static_drop_has_the_iif_pass_and_calibrated_strength():
-    sc = scenes.static_drop(2, 1e-3, 1e-4)
+    sc = scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3)
     sim = dropsph.Simulation(sc)
     assert "surface_tension" in [n for n, _ in sim.passes()]
-    kappa = {(k, d, r): c for k, d, r, c in dropsph._core.iif_calibration()}[("cubic", 2, 1.3)]
+    kappa = {(k, d, r): c for k, d, r, c, _ in dropsph._core.iif_calibration()}[("cubic", 2, 1.3)]
     s0 = 31.5 * SIGMA / 1.3**4
     assert sim.iif_strengths[0] == pytest.approx(kappa * s0, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=False, reason='known (README, docs/calibration.md; issue 4 blocked): IIF drops settle into a frozen crystal; the Laplace slope is negative (-8.2 sigma in 2D, -1.6 sigma in 3D), so no kappa > 0 calibrates sigma')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
 def test_laplace_pressure_2d_coarse():
     """Default-suite version: R/dx = 8, 11, 15 at dx = 50 um, cubic, h = 1.3 dx."""
     rows, p_inf, sigma_num, report = laplace_series(2, (8, 11, 15), 5e-5, t_min=3.0, t_max=5.0)
@@ -84,7 +86,7 @@ def test_laplace_pressure_2d_coarse():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
 def test_laplace_pressure_2d(kernel):
     """docs/theory.md §7.4: R/dx = 15, 25, 40 within 5%; a fourth radius (30) then
     gives its pressure jump within 5%, and every drop has settled."""
@@ -98,7 +100,7 @@ def test_laplace_pressure_2d(kernel):
         assert r["v_over_tol"] < 1.0, report
 
 
-@pytest.mark.xfail(strict=False, reason='known (README, docs/calibration.md; issue 4 blocked): IIF drops settle into a frozen crystal; the Laplace slope is negative (-8.2 sigma in 2D, -1.6 sigma in 3D), so no kappa > 0 calibrates sigma')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
 def test_laplace_pressure_3d_coarse():
     """Default-suite version: R/dx = 4, 5, 6 at dx = 100 um, within 10% of 2 sigma/R."""
     rows, p_inf, sigma_num, report = laplace_series(3, (4, 5, 6), 1e-4, t_min=3.0, t_max=3.0)
@@ -107,7 +109,7 @@ def test_laplace_pressure_3d_coarse():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
 def test_laplace_pressure_3d(kernel):
     rows, p_inf, sigma_num, report = laplace_series(3, (6, 8, 10), 1e-4, kernel, t_min=3.0, t_max=8.0)
     assert sigma_num == pytest.approx(SIGMA, rel=0.10), report
@@ -119,7 +121,7 @@ def test_laplace_pressure_3d(kernel):
     [dict(riemann_limiter=False), dict(xsph=0.3), dict(shepard_every=20), dict(viscosity=0.05)],
     ids=["full-riemann", "xsph", "shepard", "viscosity"],
 )
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
 def test_equilibrium_pressure_does_not_depend_on_dissipation(options):
     """At rest the dissipative terms vanish, so the settled interior pressure
     must not depend on them: within 10% of sigma/R of the default run."""

@@ -66,7 +66,8 @@ def fit_damped_cosine(t, q, omega0, gamma0, iterations=200):
 
 def run_oscillation(n, periods, samples_per_period=40):
     R = 1e-3
-    sc = scenes.oscillating_drop(2, R, R / n, surface_tension=SIGMA)
+    sc = scenes.oscillating_drop(2, R, R / n, surface_tension=SIGMA, surface_tension_model="iif_paper",
+                                 kernel="cubic", smoothing_ratio=1.3)
     meta = sc.meta
     omega, gamma, T = meta["omega"], meta["decay_rate"], meta["period"]
     assert omega == pytest.approx(math.sqrt(6 * SIGMA / (1000.0 * R**3)))
@@ -94,7 +95,7 @@ def test_damped_cosine_fit_recovers_known_signal():
     assert g == pytest.approx(40, rel=1e-2)
 
 
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): the IIF drop does not oscillate like a liquid (omega 547 vs 661 rad/s, decay 576 vs 40 1/s)')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop does not oscillate like a liquid (omega 547 vs 661 rad/s, decay 576 vs 40 1/s at R/dx = 12); docs/calibration.md")
 def test_mode2_oscillation_coarse():
     """Default suite: R/dx = 12 over 2.5 periods. Period within 5%; the decay
     rate (numerical dissipation is large at this resolution) within a factor 2."""
@@ -106,7 +107,7 @@ def test_mode2_oscillation_coarse():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop does not oscillate like a liquid (omega 547 vs 661 rad/s, decay 576 vs 40 1/s at R/dx = 12); docs/calibration.md")
 def test_mode2_oscillation():
     """R/dx = 25 over 4 periods: period within 5%, decay rate within 20%."""
     r = run_oscillation(25, 4.0)

@@ -104,7 +104,8 @@ def relax_sessile(requested, start, n=12, t_end=5.0):
         error = f"{type(exc).__name__} at t = {sim.time / tc:.2f} tau_cap: {str(exc).splitlines()[0]}"
     nf = sim.n_fluid
     y = np.asarray(sim.positions)[:nf, 1]
-    out = dict(theta=float(np.mean(thetas)) if thetas else float("nan"), ratio=s_fw / s_ff, error=error,
+    out = dict(theta=float(np.mean(thetas)) if thetas else float("nan"),
+               ratio=s_fw / s_ff if s_ff > 0 else float("nan"), error=error,
                below_wall=int(np.sum(y < -0.5 * dx)))
     _runs[key] = out
     return out
@@ -118,7 +119,9 @@ def test_sessile_drop_reaches_the_requested_angle(theta):
     assert r["theta"] == pytest.approx(theta, abs=10.0), r
 
 
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): from a common 90 deg start the angle only partly follows s_fw/s_ff (0.75, 0.5, 0.25 give 69.1, 91.1, 88.1 deg: the drop wets but does not dewet)')
+@pytest.mark.xfail(strict=True, reason="measured (CSF, Wendland h = 1.6 dx, R/dx = 12): from a common 90 deg start "
+                   "the drop spreading to 60 deg pairs two contact-line particles at 1.40 tau_cap (clumping below "
+                   "0.1 dx); docs/calibration.md §7")
 def test_angle_responds_to_the_wall_strength_from_a_common_start():
     runs = {t: relax_sessile(t, 90.0) for t in (60.0, 90.0, 120.0)}
     report = {t: (round(r["ratio"], 4), round(r["theta"], 1), r["error"]) for t, r in runs.items()}

@@ -35,14 +35,16 @@ def boundary_radii(sim):
 def run_square(n, t_end):
     side = 2e-3
     dx = side / n
-    sim = dropsph.Simulation(scenes.square_drop(2, side, dx, surface_tension=SIGMA))
+    sim = dropsph.Simulation(scenes.square_drop(2, side, dx, surface_tension=SIGMA, surface_tension_model="iif_paper",
+                                                kernel="cubic", smoothing_ratio=1.3))
     tc = sim.scene.meta["capillary_time"]
     sim.run(t_end * tc)
     return sim
 
 
 def run_circle(radius, dx, t_end):
-    sim = dropsph.Simulation(scenes.static_drop(2, radius, dx, surface_tension=SIGMA))
+    sim = dropsph.Simulation(scenes.static_drop(2, radius, dx, surface_tension=SIGMA, surface_tension_model="iif_paper",
+                                                kernel="cubic", smoothing_ratio=1.3))
     sim.run(t_end * sim.scene.meta["capillary_time"])
     return sim
 
@@ -68,14 +70,14 @@ def check_square(n, t_end):
     )
 
 
-@pytest.mark.xfail(strict=False, reason='known (README, docs/calibration.md; issue 4 blocked): IIF drops settle into a frozen crystal; the Laplace slope is negative (-8.2 sigma in 2D, -1.6 sigma in 3D), so no kappa > 0 calibrates sigma')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF square freezes as a crystal instead of becoming a circle; docs/calibration.md (the CSF case passes in test_surface_tension_csf.py)")
 def test_square_drop_relaxes_to_a_circle_coarse():
     """Default suite: side = 20 dx (R = 11.3 dx), 4 capillary times."""
     check_square(20, 4.0)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason='known (README; issue 4 blocked): IIF drops settle into a frozen crystal; negative Laplace slope')
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF square freezes as a crystal instead of becoming a circle; docs/calibration.md (the CSF case passes in test_surface_tension_csf.py)")
 def test_square_drop_relaxes_to_a_circle():
     """side = 40 dx (R = 22.6 dx), 6 capillary times."""
     check_square(40, 6.0)

@@ -54,13 +54,13 @@ def iif_force_law(r_over_h: float) -> float:
     float
         F(R): zero at R = 4/3 and 2, minimum at R = 76/45.
     """
-def iif_calibration() -> List[Tuple[str, int, float, float]]:
+def iif_calibration() -> List[Tuple[str, int, float, float, float]]:
     """The stored IIF calibration table.
 
     Returns
     -------
-    list of (str, int, float, float)
-        (kernel, dim, h/dx, kappa) rows.
+    list of (str, int, float, float, float)
+        (kernel, dim, h/dx, kappa, measured Laplace slope / sigma at kappa = 1) rows.
     """
 
 class _PhysicsOption(TypedDict):
@@ -248,6 +248,15 @@ class Engine:
     @property
     def pressures(self) -> npt.NDArray[np.float64]:
         """(N,) pressures in Pa (read-only live view)."""
+    @property
+    def virial_pressures(self) -> Optional[npt.NDArray[np.float64]]:
+        """(n_fluid,) virial pressure of the pairwise surface-tension model in Pa; None unless one is on."""
+    @property
+    def curvatures(self) -> Optional[npt.NDArray[np.float64]]:
+        """(n_fluid,) CSF curvature in 1/m; None unless CSF is on."""
+    @property
+    def surface_normals(self) -> Optional[npt.NDArray[np.float64]]:
+        """(n_fluid, dim) CSF colour-gradient normals in 1/m; None unless CSF is on."""
     @property
     def masses(self) -> npt.NDArray[np.float64]:
         """(N,) masses in kg (kg/m in 2D) (read-only live view)."""

@@ -435,8 +435,8 @@ def static_drop(
     viscosity: float = 0.01,
     density: float = 1000.0,
     physics: Optional[Physics] = None,
-    kernel: str = "cubic",
-    smoothing_ratio: float = 1.3,
+    kernel: str = "wendland",
+    smoothing_ratio: float = 1.6,
     **overrides: Any,
 ) -> Scene:
     """A free drop without gravity (docs/theory.md §7.4): Laplace pressure sigma/R (2D)
@@ -459,7 +459,10 @@ def static_drop(
     physics : Physics, optional
         Replaces the builder's default physics.
     kernel : {"cubic", "wendland"}
-        SPH kernel (support 2h).
+        SPH kernel (support 2h). Default Wendland C2 with h = 1.6 dx: the
+        CSF surface force needs the wider support (at the cubic spline's
+        h = 1.3 dx a mode-2 drop gains energy and 3D drops pair;
+        docs/calibration.md §7).
     smoothing_ratio : float
         h / dx.
     **overrides
@@ -563,6 +566,10 @@ def drop_impact(
         gradient_correction=True, surface_tension=surface_tension, contact_angle=contact_angle,
         sound_speed=sound_speed, wall_slip="no-slip", tensile_correction=0.2,
         far_field_radius=20 * diameter,
+        # the paper's IIF: CSF pairs the spreading lamella's rim (the We 483
+        # and 760 impacts at D/dx = 30 stop at t* = 0.81 and 0.48, and We 10
+        # at D/dx = 20 before t* = 1.6; docs/calibration.md §7)
+        surface_tension_model="iif_paper",
     )
     phys = _physics(physics, defaults, overrides)
     pts = drop_particles(dim, R, dx)
@@ -626,8 +633,8 @@ def square_drop(
     viscosity: float = 0.01,
     density: float = 1000.0,
     physics: Optional[Physics] = None,
-    kernel: str = "cubic",
-    smoothing_ratio: float = 1.3,
+    kernel: str = "wendland",
+    smoothing_ratio: float = 1.6,
     **overrides: Any,
 ) -> Scene:
     """A square (cube) of fluid without gravity; surface tension pulls it into a
@@ -650,7 +657,10 @@ def square_drop(
     physics : Physics, optional
         Replaces the builder's default physics.
     kernel : {"cubic", "wendland"}
-        SPH kernel (support 2h).
+        SPH kernel (support 2h). Default Wendland C2 with h = 1.6 dx: the
+        CSF surface force needs the wider support (at the cubic spline's
+        h = 1.3 dx a mode-2 drop gains energy and 3D drops pair;
+        docs/calibration.md §7).
     smoothing_ratio : float
         h / dx.
     **overrides
@@ -683,8 +693,8 @@ def oscillating_drop(
     viscosity: float = 0.01,
     density: float = 1000.0,
     physics: Optional[Physics] = None,
-    kernel: str = "cubic",
-    smoothing_ratio: float = 1.3,
+    kernel: str = "wendland",
+    smoothing_ratio: float = 1.6,
     **overrides: Any,
 ) -> Scene:
     """A drop given the mode-2 potential flow u = V0 x/R, v = -V0 y/R
@@ -711,7 +721,10 @@ def oscillating_drop(
     physics : Physics, optional
         Replaces the builder's default physics.
     kernel : {"cubic", "wendland"}
-        SPH kernel (support 2h).
+        SPH kernel (support 2h). Default Wendland C2 with h = 1.6 dx: the
+        CSF surface force needs the wider support (at the cubic spline's
+        h = 1.3 dx a mode-2 drop gains energy and 3D drops pair;
+        docs/calibration.md §7).
     smoothing_ratio : float
         h / dx.
     **overrides
@@ -753,8 +766,8 @@ def sessile_drop(
     viscosity: float = 0.01,
     density: float = 1000.0,
     physics: Optional[Physics] = None,
-    kernel: str = "cubic",
-    smoothing_ratio: float = 1.3,
+    kernel: str = "wendland",
+    smoothing_ratio: float = 1.6,
     **overrides: Any,
 ) -> Scene:
     """A drop of area pi R^2 (2D) resting on a wall, no gravity (docs/theory.md §11.6).
@@ -781,7 +794,10 @@ def sessile_drop(
     physics : Physics, optional
         Replaces the builder's default physics.
     kernel : {"cubic", "wendland"}
-        SPH kernel (support 2h).
+        SPH kernel (support 2h). Default Wendland C2 with h = 1.6 dx: the
+        CSF surface force needs the wider support (at the cubic spline's
+        h = 1.3 dx a mode-2 drop gains energy and 3D drops pair;
+        docs/calibration.md §7).
     smoothing_ratio : float
         h / dx.
     **overrides

@@ -28,7 +28,17 @@
 //!    radius R has its last row at R - dx/2), so the curvature is carried
 //!    out to the surface, kappa_s = kappa / (1 + kappa dx / (2 (D-1))); without
 //!    this the Laplace pressure is high by dx/(2R) (+7% at R/dx = 8,
-//!    measured). Then the acceleration a_i += -2 sigma kappa_s |n_i| n^_i / rho_i.
+//!    measured). The curvature is bounded by (D-1)/h: a radius below h is
+//!    not resolved, and without the bound the rim of a spreading lamella
+//!    (kappa R = 8.7 at D/dx = 20) pairs its particles within t* = 0.4.
+//!    Then the acceleration a_i += -2 sigma kappa_s (n_i . m^_i) m^_i / rho_i,
+//!    where m^_i is the direction of the kernel-averaged unit normals of
+//!    the reliable neighbours (untwisted by the contact angle). The raw
+//!    colour gradient n_i leans away from its nearest neighbour, so a force
+//!    along it pulls a convex surface's particles towards each other
+//!    wherever the pressure does not yet balance sigma kappa (a lamella
+//!    that clumped at t* = 0.68 of a We 483 impact runs past t* = 1 with the
+//!    projection, measured). At rest the normal parts balance as before.
 //!
 //! The factor 2: only the liquid carries particles, so across a free
 //! surface the colour gradient integrates to 1/2 instead of 1 (the smoothed
@@ -59,11 +69,6 @@ pub fn normal_weight(n_h: f64) -> f64 {
     let s = ((n_h - RELIABLE) / (FULL_WEIGHT - RELIABLE)).clamp(0.0, 1.0);
     s * s * (3.0 - 2.0 * s)
 }
-
-/// The curvature is bounded by D / h: a radius below h is not resolved,
-/// and the bound keeps an isolated splash droplet of a few particles from
-/// receiving an unbounded force.
-const CURVATURE_BOUND: f64 = 1.0;
 
 /// Per-particle surface fields of the CSF model (fluid particles only;
 /// empty unless CSF is on).
@@ -203,9 +208,10 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
         let h = kernel.h;
         let support2 = kernel.support() * kernel.support();
         let min_r = 1e-6 * h;
-        let kappa_max = CURVATURE_BOUND * D as f64 / h;
+        let kappa_max = (D - 1) as f64 / h;
         let two_sigma = 2.0 * self.params.sigma;
         let half_dx_per_direction = 0.5 * ctx.params.dx / (D - 1) as f64;
+        let w0 = kernel.w(0.0);
         let unit = &ctx.surface.unit_normal;
         let normal = &ctx.surface.normal;
         let weight = &ctx.surface.weight;
@@ -222,22 +228,25 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                 }
                 let xi = p.positions[i];
                 let (mut num, mut den) = (0.0, 0.0);
+                // the force's direction: the untwisted normals, smoothed
+                let mut smooth = normal[i] * (weight[i] * w0 * p.masses[i] / (p.densities[i] * normal[i].norm()));
                 for &j in nl.fluid_fluid.row(i) {
                     let j = j as usize;
-                    let uj = unit[j];
                     if weight[j] == 0.0 {
                         continue;
                     }
                     let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
                     let r2 = x_ij.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        let dw_r = kernel.dw_over_r(r2.sqrt());
+                        let r = r2.sqrt();
+                        let (w, dw_r) = kernel.w_dw_over_r(r);
                         let v_j = weight[j] * p.masses[j] / p.densities[j];
                         // grad_i W_ij = x_ij dW/dr / r; the tangential
                         // share of r_ij |grad_i W_ij| in the denominator
                         let cos = x_ij.dot(&ui);
-                        num += (uj - ui).dot(&x_ij) * dw_r * v_j;
+                        num += (unit[j] - ui).dot(&x_ij) * dw_r * v_j;
                         den -= (r2 - cos * cos) * dw_r * v_j;
+                        smooth += normal[j] * (w * v_j / normal[j].norm());
                     }
                 }
                 let kappa_here =
@@ -245,7 +254,8 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                 // the surface lies half a spacing beyond the last particle row
                 let kappa = kappa_here / (1.0 + kappa_here * half_dx_per_direction);
                 *k_out = kappa;
-                *a -= ui * (two_sigma * kappa * normal[i].norm() / p.densities[i]);
+                let m = smooth.normalize();
+                *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities[i]);
             });
         Ok(())
     }

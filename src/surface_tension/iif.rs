@@ -6,10 +6,10 @@
 //! strengths are chosen from the physical sigma and contact angle
 //! (`strengths`), so a user never hand-tunes s.
 
+use crate::error::SimError;
 use crate::kernel::KernelKind;
 use crate::particles::Vector;
 use crate::pipeline::{Context, Pass};
-use crate::error::SimError;
 use rayon::prelude::*;
 
 /// The force law F(R).
@@ -140,13 +140,16 @@ impl<const D: usize> Pass<D> for IifPass {
         let rates = &mut ctx.rates;
         let virial = &mut ctx.virial_pressure;
         if rates.conservative.is_empty() {
-            rates.acc[..nf].par_iter_mut().zip(&mut virial[..nf]).with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(
-                |(i, (a, pv))| {
+            rates.acc[..nf]
+                .par_iter_mut()
+                .zip(&mut virial[..nf])
+                .with_min_len(crate::MIN_PAR_LEN)
+                .enumerate()
+                .for_each(|(i, (a, pv))| {
                     let (f, v) = force_on(i);
                     *a += f / p.masses[i];
                     *pv = v * virial_scale * p.densities[i] / p.masses[i];
-                },
-            );
+                });
         } else {
             // the energy-consistent XSPH pass needs the conservative force
             // F_i = f_i + m_i g on its own

@@ -1,0 +1,240 @@
+"""CSF surface tension (docs/theory.md §7.0) against analytical numbers.
+
+Each case has an exact answer: the curvature of a disc (1/R) and a sphere
+(2/R), Laplace's pressure jump sigma kappa, Rayleigh's mode-2 period, a
+free drop that must not move, and an effect that is off must not exist.
+The IIF's measured failures are in test_surface_tension_laplace.py.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import dropsph
+from dropsph import analysis, scenes
+
+from test_surface_tension_oscillation import deformation, fit_damped_cosine
+
+SIGMA = 0.0728
+
+
+@pytest.mark.parametrize("dim, n, dx", [(2, 15, 5e-5), (3, 10, 1e-4)])
+def test_curvature_of_a_disc_and_a_sphere(dim, n, dx):
+    """At t = 0 the surface particles of a ring-built drop carry the
+    curvature of the drop's surface: 1/R (disc) or 2/R (sphere). The
+    isotropic Adami divergence gives about D/(D-1) times that (2.07/R for
+    the disc), and dropping the carry-out to the surface gives 1/(R - dx/2)."""
+    R = n * dx
+    sim = dropsph.Simulation(scenes.static_drop(dim, R, dx))
+    k = np.asarray(sim.curvatures)
+    w = np.linalg.norm(np.asarray(sim.surface_normals), axis=1) * sim.smoothing_length
+    outer = w > 0.3  # the last particle row
+    assert outer.sum() > 10
+    exact = (dim - 1) / R
+    assert np.mean(k[outer]) == pytest.approx(exact, rel=0.04), (np.mean(k[outer]) * R, np.std(k[outer]) * R)
+    assert np.all(k[~(w > 0.1)] == 0.0), "an interior particle has a curvature"
+
+
+def _relax(dim, n, dx, t_end=3.0, **kw):
+    sc = scenes.static_drop(dim, n * dx, dx, **kw)
+    sim = dropsph.Simulation(sc)
+    tc = sc.meta["capillary_time"]
+    ps = []
+    for k in range(1, int(4 * t_end) + 1):
+        sim.run(k * 0.25 * tc)
+        if sim.time >= (t_end - 1.0) * tc - 1e-12:
+            ps.append(analysis.mean_interior_pressure(sim))
+    return sc.meta["radius"], float(np.mean(ps))
+
+
+@pytest.mark.parametrize(
+    "dim, radii, dx",
+    [(2, (8, 11, 15), 5e-5), (3, (6, 8, 10), 1e-4)],
+    ids=["2d", "3d"],
+)
+def test_laplace_pressure(dim, radii, dx):
+    """p_in = k sigma / R (k = 1 in 2D, 2 in 3D) at three radii: each drop's
+    interior pressure (averaged over its third capillary time) within 10% of
+    Laplace, and the slope of p_in against k/R within 10% of sigma. CSF
+    carries no bulk pressure, so the law goes through the origin; a model
+    that forgot the free surface's half colour jump would give sigma/2."""
+    k = 1 if dim == 2 else 2
+    rows = [_relax(dim, n, dx) for n in radii]
+    R = np.array([r for r, _ in rows])
+    p = np.array([q for _, q in rows])
+    laplace = k * SIGMA / R
+    report = ", ".join(f"R/dx={n}: {q / lap:.3f} of k sigma/R" for n, q, lap in zip(radii, p, laplace))
+    assert np.all(np.abs(p / laplace - 1) < 0.10), report
+    x = k / R
+    slope = float(x @ p / (x @ x))
+    assert slope == pytest.approx(SIGMA, rel=0.10), report + f"; slope {slope / SIGMA:.3f} sigma"
+
+
+def test_mode2_period():
+    """Rayleigh's 2D mode-2 period T = 2 pi / sqrt(6 sigma/(rho R^3)) within
+    10% at R/dx = 12 over 3 periods (measured -5.9%), and a clean
+    oscillation (rms residual of the damped-cosine fit below 10% of A)."""
+    R = 1e-3
+    sc = scenes.oscillating_drop(2, R, R / 12)
+    omega, T = sc.meta["omega"], sc.meta["period"]
+    sim = dropsph.Simulation(sc)
+    ts, qs = [0.0], [deformation(sim)]
+    for k in range(1, 3 * 40 + 1):
+        sim.run(k * T / 40)
+        ts.append(sim.time)
+        qs.append(deformation(sim))
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, sc.meta["decay_rate"])
+    assert rms < 0.1 * abs(A)
+    assert 2 * math.pi / w == pytest.approx(T, rel=0.10), f"omega {w:.1f} vs {omega:.1f} rad/s"
+
+
+@pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
+                   "(R/dx = 12, Wendland h = 1.6 dx); Morris's Laplacian viscosity dissipates half of 2 mu e:e "
+                   "in a strain flow, and a Monaghan-Cleary stress gave 16 1/s (docs/calibration.md §7)")
+def test_mode2_decay_rate():
+    R = 1e-3
+    sc = scenes.oscillating_drop(2, R, R / 12)
+    sim = dropsph.Simulation(sc)
+    T = sc.meta["period"]
+    ts, qs = [0.0], [deformation(sim)]
+    for k in range(1, 3 * 40 + 1):
+        sim.run(k * T / 40)
+        ts.append(sim.time)
+        qs.append(deformation(sim))
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    assert g == pytest.approx(sc.meta["decay_rate"], rel=0.30)
+
+
+def test_static_drop_stays_in_place():
+    """The CSF net force on a closed drop is not zero by construction; the
+    centre of mass of a free static drop must still drift less than 0.1 dx
+    over 10 capillary times."""
+    dx = 1e-4
+    sc = scenes.static_drop(2, 10 * dx, dx)
+    sim = dropsph.Simulation(sc)
+    nf = sim.n_fluid
+    m = np.asarray(sim.masses)[:nf]
+    c0 = (m[:, None] * np.asarray(sim.positions)[:nf]).sum(axis=0) / m.sum()
+    sim.run(10 * sc.meta["capillary_time"])
+    c1 = (m[:, None] * np.asarray(sim.positions)[:nf]).sum(axis=0) / m.sum()
+    assert np.linalg.norm(c1 - c0) < 0.1 * dx
+
+
+@pytest.mark.parametrize("model", ["csf", "iif_paper"])
+def test_surface_tension_off_is_absent(model):
+    """With sigma unset the model choice changes nothing: no surface pass,
+    no surface field, bitwise the same particles."""
+    def run(**kw):
+        sim = dropsph.Simulation(scenes.dam_break(dx=0.05715 / 10, physics=dropsph.Physics(**kw)))
+        sim.step(30)
+        return sim
+
+    off = run(formulation="riemann")
+    other = run(formulation="riemann", surface_tension_model=model)
+    names = [n for n, _ in other.passes()]
+    assert not any(n.startswith("surface") for n in names), names
+    assert not any("surface" in k for k in other.timings()), other.timings()
+    assert other.curvatures is None and other.surface_normals is None and other.virial_pressures is None
+    assert np.array_equal(np.asarray(off.positions), np.asarray(other.positions))
+    assert np.array_equal(np.asarray(off.pressures), np.asarray(other.pressures))
+
+
+def test_each_model_has_its_own_passes():
+    csf = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4))
+    iif = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper"))
+    assert [n for n, _ in csf.passes() if "surface" in n] == ["surface_normal", "surface_force"]
+    assert [n for n, _ in iif.passes() if "surface" in n] == ["surface_tension"]
+    assert csf.virial_pressures is None and iif.curvatures is None
+
+
+def test_iif_virial_pressure_is_the_pair_virial():
+    """p_vir,i = sum_j x_ij . f_ij / (2 D V_i), with f_ij = s F(r/h) e_ij,
+    against an independent numpy sum over all pairs (the engine evaluates
+    the rates once at t = 0, so the view belongs to the initial state)."""
+    sc = scenes.static_drop(2, 6e-4, 1e-4, surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3)
+    sim = dropsph.Simulation(sc)
+    nf = sim.n_fluid
+    x = np.asarray(sim.positions)[:nf]
+    r = np.linalg.norm(x[:, None, :] - x[None, :, :], axis=2)
+    q = r / sim.smoothing_length
+    F = np.where((q <= 2) & (r > 0), 1 - 57 / 48 * q**2 + 45 / 96 * q**3, 0.0)
+    V = np.asarray(sim.masses)[:nf] / np.asarray(sim.densities)[:nf]
+    expected = (sim.iif_strengths[0] * F * r).sum(axis=1) / (2 * 2 * V)
+    np.testing.assert_allclose(np.asarray(sim.virial_pressures), expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+    # the paper's 2D shape puts the bulk under repulsive virial pressure
+    centre = np.linalg.norm(x - x.mean(axis=0), axis=1) < 3e-4
+    assert np.asarray(sim.virial_pressures)[centre].mean() > 0
+
+
+def test_unmeasured_iif_combination_warns():
+    with pytest.warns(dropsph.CalibrationWarning, match="h/dx = 1.5"):
+        dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper",
+                                              kernel="cubic", smoothing_ratio=1.5))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dropsph.CalibrationWarning)
+        dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper",
+                                              kernel="cubic", smoothing_ratio=1.3))
+        dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4))  # CSF needs no calibration
+
+
+def _circularity(sim):
+    """4 pi A / P^2 of the polygon through the free-surface particles, each
+    moved half a spacing outwards (1 for a circle, pi/4 for a square)."""
+    from dropsph.wetting import free_surface_particles
+
+    dx = sim.scene.dx
+    x = np.asarray(sim.positions)[: sim.n_fluid]
+    d = x[free_surface_particles(x, dx)] - x.mean(axis=0)
+    th = np.arctan2(d[:, 1], d[:, 0])
+    order = np.argsort(th)
+    r = np.linalg.norm(d, axis=1)[order] + 0.5 * dx
+    r = (np.roll(r, 1) + r + np.roll(r, -1)) / 3  # particle-scale jitter is not shape
+    px, py = r * np.cos(th[order]), r * np.sin(th[order])
+    area = 0.5 * abs(np.sum(px * np.roll(py, -1) - np.roll(px, -1) * py))
+    perimeter = np.sum(np.hypot(np.roll(px, -1) - px, np.roll(py, -1) - py))
+    return 4 * math.pi * area / perimeter**2
+
+
+def test_square_drop_becomes_a_circle():
+    """docs/theory.md §11.10: a 2 mm square (side 20 dx) relaxes to a circle
+    by 5 tau_cap (circularity > 0.98, from 0.88 at the start), with the
+    interior pressure within 10% of sigma/R_eq."""
+    side = 2e-3
+    sc = scenes.square_drop(2, side, side / 20)
+    sim = dropsph.Simulation(sc)
+    start = _circularity(sim)
+    sim.run(5 * sc.meta["capillary_time"])
+    R = sc.meta["radius"]
+    assert start < 0.9
+    assert _circularity(sim) > 0.98
+    assert analysis.mean_interior_pressure(sim) == pytest.approx(SIGMA / R, rel=0.10)
+
+
+@pytest.mark.xfail(strict=True, raises=dropsph.StabilityError,
+                   reason="measured: with CSF the spreading lamella's rim pairs its particles (We 10, D/dx = 20, "
+                          "c0 = 10 m/s: clumping at t* = 0.79 on a 90 deg wall, t* = 1.54 on a 160 deg wall); "
+                          "docs/calibration.md §7")
+@pytest.mark.parametrize("theta", [90.0, 160.0])
+def test_low_we_impact_recoils_or_rebounds(theta):
+    """docs/theory.md §11.9: We 10 on a 90 deg wall recoils (D* < 0.85 beta_max
+    before t* = 10); on a 160 deg wall the drop leaves the wall before t* = 15."""
+    sc = scenes.drop_impact(we=10, resolution=20, contact_angle=theta, sound_speed=10.0,
+                            surface_tension_model="csf")
+    sim = dropsph.Simulation(sc)
+    ti, ts = sc.meta["impact_time"], sc.meta["time_scale"]
+    h = sim.smoothing_length
+    nf = sim.n_fluid
+    spread, left = [], False
+    for k in range(1, 31):
+        sim.run(ti + 0.5 * k * ts)
+        spread.append(analysis.spread_factor(sim))
+        left = left or bool(np.asarray(sim.positions)[:nf, 1].min() > 2 * h)
+    if theta == 90.0:
+        beta = max(spread)
+        assert min(spread[int(np.argmax(spread)):20]) < 0.85 * beta
+    else:
+        assert left
