@@ -138,7 +138,7 @@ def test_xsph_creates_energy_from_the_iif_potential_unless_energy_consistent():
     4000 steps."""
     drift = {}
     for consistent in (False, True):
-        sim = dropsph.Simulation(blob(cfl=0.025, surface_tension=0.05, xsph=0.3, formulation="classic",
+        sim = dropsph.Simulation(blob(cfl=0.025, surface_tension=0.05, surface_tension_model="iif_paper", xsph=0.3, formulation="classic",
                                       artificial_viscosity=0.05, xsph_energy_consistent=consistent))
         assert ("xsph_force" in [n for n, _ in sim.passes()]) == consistent
         e0, k0 = sim.total_energy(), sim.kinetic_energy()

@@ -109,7 +109,8 @@ def test_mean_field_strength_in_the_engine():
     sigma, dx = 0.0728, 1e-4
     ratios = []
     for angle in (60.0, 90.0, 120.0):
-        sc = dropsph.scenes.sessile_drop(2, 1e-3, dx, contact_angle=angle, surface_tension_model="iif_paper")
+        sc = dropsph.scenes.sessile_drop(2, 1e-3, dx, contact_angle=angle, surface_tension_model="iif_paper",
+                                         kernel="cubic", smoothing_ratio=1.3)
         s_ff, s_fw = dropsph.Simulation(sc).iif_strengths
         s0 = 31.5 * sigma * (1 / 1.3) ** 4  # docs/theory.md §7.2, 2D, h = 1.3 dx
         assert s_ff == pytest.approx(s0 * table[("cubic", 2, 1.3)], rel=1e-12)
