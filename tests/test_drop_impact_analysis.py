@@ -193,3 +193,20 @@ def test_add_probe_records_the_field():
     sim.step(5)
     _, v_out = sim.probes()["out"]
     assert len(v_out) >= 1 and np.all(np.isnan(v_out))
+
+
+def test_fluid_clusters_of_hand_built_sets():
+    """Two separated blobs, one blob, and a chain that breaks: the labels
+    count them, largest cluster first."""
+    rng = np.random.default_rng(3)
+    blob = rng.uniform(0.0, 1.0, (40, 2))
+    two = np.vstack([blob, blob[:25] + [3.0, 0.0]])
+    labels = analysis.fluid_clusters(two, 0.4)
+    assert np.bincount(labels).tolist() == [40, 25]
+    assert np.all(labels[:40] == 0) and np.all(labels[40:] == 1)
+    assert np.all(analysis.fluid_clusters(blob, 0.4) == 0)
+    chain = np.c_[np.arange(10) * 0.1, np.zeros(10)]
+    chain[6:, 0] += 0.5
+    assert analysis.fluid_clusters(chain, 0.15).tolist() == [0] * 6 + [1] * 4
+    three_d = np.vstack([blob @ np.eye(2, 3), blob @ np.eye(2, 3) + [0.0, 0.0, 2.0]])
+    assert np.bincount(analysis.fluid_clusters(three_d, 0.4)).tolist() == [40, 40]

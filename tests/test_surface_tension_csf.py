@@ -214,27 +214,65 @@ def test_square_drop_becomes_a_circle():
     assert analysis.mean_interior_pressure(sim) == pytest.approx(SIGMA / R, rel=0.10)
 
 
-@pytest.mark.xfail(strict=True, raises=dropsph.StabilityError,
-                   reason="measured: with CSF the spreading lamella's rim pairs its particles (We 10, D/dx = 20, "
-                          "c0 = 10 m/s: clumping at t* = 0.79 on a 90 deg wall, t* = 1.54 on a 160 deg wall); "
-                          "docs/calibration.md §7")
-@pytest.mark.parametrize("theta", [90.0, 160.0])
-def test_low_we_impact_recoils_or_rebounds(theta):
-    """docs/theory.md §11.9: We 10 on a 90 deg wall recoils (D* < 0.85 beta_max
-    before t* = 10); on a 160 deg wall the drop leaves the wall before t* = 15."""
+def _impact_series(theta, t_end):
+    """We 10 water drop, D/dx = 20, c0 = 10 m/s, CSF with particle shifting
+    (without shifting the lamella rim pairs its particles by t* = 1.6).
+    Returns t*, D* of the main liquid (clusters of at least 10% of the
+    particles, so that single particles left on the wall do not count) and
+    the lowest main-liquid height above the wall in h."""
     sc = scenes.drop_impact(we=10, resolution=20, contact_angle=theta, sound_speed=10.0,
-                            surface_tension_model="csf")
+                            surface_tension_model="csf", shifting=2.0)
     sim = dropsph.Simulation(sc)
-    ti, ts = sc.meta["impact_time"], sc.meta["time_scale"]
-    h = sim.smoothing_length
-    nf = sim.n_fluid
-    spread, left = [], False
-    for k in range(1, 31):
+    ti, ts, dx, D = sc.meta["impact_time"], sc.meta["time_scale"], sc.dx, sc.meta["diameter"]
+    h, nf = sim.smoothing_length, sim.n_fluid
+    rows = []
+    for k in range(1, int(2 * t_end) + 1):
         sim.run(ti + 0.5 * k * ts)
-        spread.append(analysis.spread_factor(sim))
-        left = left or bool(np.asarray(sim.positions)[:nf, 1].min() > 2 * h)
-    if theta == 90.0:
-        beta = max(spread)
-        assert min(spread[int(np.argmax(spread)):20]) < 0.85 * beta
-    else:
-        assert left
+        x = np.asarray(sim.positions)[:nf]
+        labels = analysis.fluid_clusters(x, 2 * h)
+        main = (np.bincount(labels) >= 0.1 * nf)[labels]
+        band = main & (x[:, -1] < 1.5 * dx)
+        d = (x[band, 0].max() - x[band, 0].min() + dx) / D if band.any() else 0.0
+        rows.append((0.5 * k, d, x[main, -1].min() / h))
+    return np.array(rows)
+
+
+_impacts: dict = {}
+
+
+def _impact(theta, t_end):
+    if theta not in _impacts:
+        _impacts[theta] = _impact_series(theta, t_end)
+    return _impacts[theta]
+
+
+def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
+    """docs/theory.md §11.9: after its maximum spread the drop recoils, D*
+    below 0.85 beta_max before t* = 10 (measured: beta_max 2.39 at t* = 1.5,
+    D* 1.31 at t* = 4). A crystal (the IIF) holds D* constant instead."""
+    s = _impact(160.0, 15.0)
+    t, d = s[:, 0], s[:, 1]
+    k = int(np.argmax(d))
+    later = (t > t[k]) & (t < 10.0)
+    assert d[later].min() < 0.85 * d[k], list(zip(t, d.round(2)))
+
+
+@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): the drop beads up and recoils "
+                   "(D* 2.39 -> 0.56) but never leaves the wall: its lowest main-liquid particle stays 0.3 h above "
+                   "it up to t* = 15; docs/calibration.md §7")
+def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
+    """docs/theory.md §11.9: on a 160 deg wall the drop leaves the wall
+    (no main-liquid particle within 2h of it) before t* = 15."""
+    s = _impact(160.0, 15.0)
+    assert np.any(s[:, 2] > 2.0)
+
+
+@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): on a 90 deg wall the film keeps "
+                   "spreading, D* 2.02 at t* = 0.5 to 5.35 at t* = 10, without recoil; docs/calibration.md §7")
+def test_low_we_impact_recoils_on_a_neutral_wall():
+    """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max before t* = 10."""
+    s = _impact(90.0, 10.0)
+    t, d = s[:, 0], s[:, 1]
+    k = int(np.argmax(d))
+    later = (t > t[k]) & (t < 10.0)
+    assert later.any() and d[later].min() < 0.85 * d[k]

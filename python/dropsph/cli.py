@@ -142,7 +142,8 @@ def _configure_impact(p: argparse.ArgumentParser) -> None:
                    help="override a physics option or drop_impact parameter, e.g. --set tensile_correction=0.2 "
                         "--set kernel=wendland (repeatable)")
     p.add_argument("--paper", action="store_true",
-                   help="paper-faithful solver: full acoustic Riemann solver (no limiter), Monaghan alpha 0.02")
+                   help="paper-faithful solver: full acoustic Riemann solver (no limiter), Monaghan alpha 0.02, "
+                        "the paper's IIF surface tension, no particle shifting")
     p.add_argument("--no-progress", action="store_true", dest="no_progress", help="no progress bar")
     p.add_argument("--vtk", action="store_true",
                    help="write ParaView frames of every run into OUT/vtk/we<We>/ (particles.pvd + .vtu files)")
@@ -158,7 +159,7 @@ def _run_impact(args: argparse.Namespace) -> int:
         from . import scenes
 
         physics = scenes.drop_impact(dim=args.dim, resolution=8, relax=False).physics.replace(
-            riemann_limiter=False, artificial_viscosity=0.02)
+            riemann_limiter=False, artificial_viscosity=0.02, surface_tension_model="iif_paper", shifting=0.0)
     overrides = parse_overrides(args.overrides)
     results = []
     failures: Dict[str, str] = {}

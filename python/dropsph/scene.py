@@ -96,7 +96,8 @@ class Physics:
           pairing of surface particles; not in the paper).
         * ``"paper"``: the paper-faithful variant: full acoustic Riemann
           solver (phi = 1) with Monaghan alpha = 0.02 (an assumption: the
-          paper gives no alpha), otherwise as ``"default"``.
+          paper gives no alpha) and the paper's IIF surface tension
+          (``surface_tension_model="iif_paper"``), otherwise as ``"default"``.
         * ``"classic"``: classical WCSPH with Monaghan alpha = 0.1 (as PySPH), no
           corrections.
 
@@ -120,7 +121,8 @@ class Physics:
             "default": dict(formulation="riemann", riemann_limiter=True, viscosity=1e-3, xsph=0.3,
                             shepard_every=20, gradient_correction=True, tensile_correction=0.2),
             "paper": dict(formulation="riemann", riemann_limiter=False, artificial_viscosity=0.02, viscosity=1e-3,
-                          xsph=0.3, shepard_every=20, gradient_correction=True, tensile_correction=0.2),
+                          xsph=0.3, shepard_every=20, gradient_correction=True, tensile_correction=0.2,
+                          surface_tension_model="iif_paper"),
             "classic": dict(formulation="classic", artificial_viscosity=0.1),
         }
         if name not in presets:

@@ -566,9 +566,10 @@ def drop_impact(
         gradient_correction=True, surface_tension=surface_tension, contact_angle=contact_angle,
         sound_speed=sound_speed, wall_slip="no-slip", tensile_correction=0.2,
         far_field_radius=20 * diameter,
-        # the paper's IIF: CSF pairs the spreading lamella's rim (the We 483
-        # and 760 impacts at D/dx = 30 stop at t* = 0.81 and 0.48, and We 10
-        # at D/dx = 20 before t* = 1.6; docs/calibration.md §7)
+        # the paper's IIF until CSF passes the impact cases: CSF pairs the
+        # lamella rim without particle shifting, and with shifting 2 it runs
+        # but puts We 760 behind We 483 at t* = 1 (D/dx = 30) and does not
+        # recoil on a 90 deg wall (docs/calibration.md §7)
         surface_tension_model="iif_paper",
     )
     phys = _physics(physics, defaults, overrides)
