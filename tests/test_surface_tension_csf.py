@@ -74,16 +74,19 @@ def test_laplace_pressure(dim, radii, dx):
     assert slope == pytest.approx(SIGMA, rel=0.10), report + f"; slope {slope / SIGMA:.3f} sigma"
 
 
-def test_mode2_period():
-    """Rayleigh's 2D mode-2 period T = 2 pi / sqrt(6 sigma/(rho R^3)) within
-    10% at R/dx = 12 over 3 periods (measured -5.9%), and a clean
-    oscillation (rms residual of the damped-cosine fit below 10% of A)."""
+@pytest.mark.parametrize("dim, n, periods", [(2, 12, 3), (3, 8, 2)], ids=["2d", "3d"])
+def test_mode2_period(dim, n, periods):
+    """Rayleigh's mode-2 period, T = 2 pi / omega with omega^2 = 6 sigma/(rho R^3)
+    (2D) or 8 sigma/(rho R^3) (3D), within 10% (measured -5.9% at R/dx = 12
+    in 2D, -7.3% at R/dx = 8 in 3D), and a clean oscillation (rms residual
+    of the damped-cosine fit below 10% of its amplitude). A crystal does not
+    oscillate at this period (the IIF: 547 vs 661 rad/s, rms above A)."""
     R = 1e-3
-    sc = scenes.oscillating_drop(2, R, R / 12)
+    sc = scenes.oscillating_drop(dim, R, R / n)
     omega, T = sc.meta["omega"], sc.meta["period"]
     sim = dropsph.Simulation(sc)
     ts, qs = [0.0], [deformation(sim)]
-    for k in range(1, 3 * 40 + 1):
+    for k in range(1, periods * 40 + 1):
         sim.run(k * T / 40)
         ts.append(sim.time)
         qs.append(deformation(sim))
@@ -93,8 +96,9 @@ def test_mode2_period():
 
 
 @pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
-                   "(R/dx = 12, Wendland h = 1.6 dx); Morris's Laplacian viscosity dissipates half of 2 mu e:e "
-                   "in a strain flow, and a Monaghan-Cleary stress gave 16 1/s (docs/calibration.md §7)")
+                   "(2D, R/dx = 12, Wendland h = 1.6 dx; 3D at R/dx = 8: -3.4 against 50 1/s); Morris's Laplacian "
+                   "viscosity dissipates half of 2 mu e:e in a strain flow, and a Monaghan-Cleary stress gave "
+                   "16 1/s (docs/calibration.md §7)")
 def test_mode2_decay_rate():
     R = 1e-3
     sc = scenes.oscillating_drop(2, R, R / 12)
@@ -248,8 +252,8 @@ def _impact(theta, t_end):
 
 def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
     """docs/theory.md §11.9: after its maximum spread the drop recoils, D*
-    below 0.85 beta_max before t* = 10 (measured: beta_max 2.39 at t* = 1.5,
-    D* 1.31 at t* = 4). A crystal (the IIF) holds D* constant instead."""
+    below 0.85 beta_max before t* = 10 (measured: beta_max 2.41 at t* = 1.5,
+    D* 1.07 at t* = 4). A crystal (the IIF) holds D* constant instead."""
     s = _impact(160.0, 15.0)
     t, d = s[:, 0], s[:, 1]
     k = int(np.argmax(d))
@@ -258,8 +262,8 @@ def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
 
 
 @pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): the drop beads up and recoils "
-                   "(D* 2.39 -> 0.56) but never leaves the wall: its lowest main-liquid particle stays 0.3 h above "
-                   "it up to t* = 15; docs/calibration.md §7")
+                   "(D* 2.41 -> 0.52) but never leaves the wall: its lowest main-liquid particle stays 0.1-0.4 h "
+                   "above it up to t* = 15; docs/calibration.md §7")
 def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
     """docs/theory.md §11.9: on a 160 deg wall the drop leaves the wall
     (no main-liquid particle within 2h of it) before t* = 15."""
@@ -267,8 +271,9 @@ def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
     assert np.any(s[:, 2] > 2.0)
 
 
-@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): on a 90 deg wall the film keeps "
-                   "spreading, D* 2.02 at t* = 0.5 to 5.35 at t* = 10, without recoil; docs/calibration.md §7")
+@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): on a 90 deg wall spreading stops at "
+                   "D* = 3.8-4.0 by t* = 3.5, then the 4-particle film ruptures at its centre into two blobs that "
+                   "do not retract (D* 4.0 at t* = 10); docs/calibration.md §7")
 def test_low_we_impact_recoils_on_a_neutral_wall():
     """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max before t* = 10."""
     s = _impact(90.0, 10.0)

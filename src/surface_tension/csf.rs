@@ -11,7 +11,8 @@
 //!    the unit normal n^ is kept, elsewhere it is zero. Within the support
 //!    of a wall, n^ is turned to the contact angle theta:
 //!    n^ = m^ cos(theta) + t^ sin(theta), with m^ the wall normal (out of
-//!    the wall) and t^ the wall tangent that points away from the liquid.
+//!    the wall) and t^ the wall tangent that points away from the liquid,
+//!    blended in by how far n^ already lies along the wall (`contact_line_weight`).
 //! 2. [`CsfCurvatureForcePass`]: the curvature kappa_i = div n^ over
 //!    neighbours with a reliable normal, by the renormalised divergence of
 //!    Adami, Hu & Adams 2010 restricted to the surface's tangent plane:
@@ -62,6 +63,19 @@ use rayon::prelude::*;
 /// jump and drove the surface into disorder, measured).
 pub const RELIABLE: f64 = 0.1;
 pub const FULL_WEIGHT: f64 = 0.3;
+
+/// How much of the contact-angle normal a particle near a wall takes,
+/// from the share |t| of its free-surface normal that lies along the wall.
+/// The contact line is where the free surface meets the wall at an angle;
+/// a free surface parallel to the wall (the top of a film thinner than 2h)
+/// has |t| ~ 0 and a tangent of random direction, which turned to the
+/// contact angle would give a curvature of random sign (measured: a We 10
+/// film on a 90 deg wall then spread to D* = 5.35 without recoil).
+#[inline]
+fn contact_line_weight(t_norm: f64) -> f64 {
+    let s = ((t_norm - 0.1) / 0.3).clamp(0.0, 1.0);
+    s * s * (3.0 - 2.0 * s)
+}
 
 /// Weight of a normal of strength |n| h in the curvature sums.
 #[inline]
@@ -175,8 +189,10 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
                         let m = wall / wall_norm;
                         let t = u - m * u.dot(&m);
                         let t_norm = t.norm();
-                        if t_norm > 1e-6 {
-                            u = m * cos_t + t * (sin_t / t_norm);
+                        let beta = contact_line_weight(t_norm);
+                        if beta > 0.0 {
+                            let turned = m * cos_t + t * (sin_t / t_norm);
+                            u = (u * (1.0 - beta) + turned * beta).normalize();
                         }
                     }
                     u
