@@ -12,7 +12,7 @@ use crate::diagnostics::Counters;
 use crate::particles::Vector;
 use crate::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
 use crate::riemann::{Flux, SideState};
-use crate::viscosity::{monaghan_pi, morris_factor};
+use crate::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
@@ -82,6 +82,10 @@ struct Consts {
     max_r2: f64,
     av: bool,
     mu2: f64,
+    /// Monaghan-Cleary viscous form instead of Morris. A run-time switch:
+    /// it is the same for every pair, so the branch is always predicted,
+    /// and a const parameter would double the compiled variants.
+    mc: bool,
     tensile: bool,
     inv_w_dx: f64,
 }
@@ -124,8 +128,8 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
         let prm = &ctx.params;
-        let (h, min_r2, max_r2, av, mu2, tensile, inv_w_dx) =
-            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.tensile, k.inv_w_dx);
+        let (h, min_r2, max_r2, av, mu2, mc, tensile, inv_w_dx) =
+            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.mc, k.tensile, k.inv_w_dx);
 
         let qi = &pk[i];
         let xi = qi.x;
@@ -193,10 +197,19 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                 out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
             }
             if VISC {
-                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
-                out.acc += v_ij * (m_j * k);
-                if ENERGY {
-                    out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                if mc {
+                    // force along x_ij: also damps irrotational strain
+                    let c = monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, rho_j, r2, h);
+                    out.acc += grad * (m_j * c);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * c * v_ij.dot(&grad);
+                    }
+                } else {
+                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
+                    out.acc += v_ij * (m_j * k);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                    }
                 }
             }
         }
@@ -240,10 +253,18 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             }
             if VISC && prm.wall_slip == WallSlip::NoSlip {
                 let v_iw = si.v - ctx.wall_velocity[w - nf];
-                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_w, r2, h);
-                out.acc += v_iw * (m_w * k);
-                if ENERGY {
-                    out.de -= 0.5 * m_w * k * v_iw.norm_squared();
+                if mc {
+                    let c = monaghan_cleary_factor(mu2, &v_iw, &x_ij, si.rho, rho_w, r2, h);
+                    out.acc += grad * (m_w * c);
+                    if ENERGY {
+                        out.de -= 0.5 * m_w * c * v_iw.dot(&grad);
+                    }
+                } else {
+                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_w, r2, h);
+                    out.acc += v_iw * (m_w * k);
+                    if ENERGY {
+                        out.de -= 0.5 * m_w * k * v_iw.norm_squared();
+                    }
                 }
             }
         }
@@ -298,6 +319,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
             max_r2: support * support,
             av: prm.av_alpha > 0.0 || prm.av_beta > 0.0,
             mu2: 2.0 * prm.viscosity,
+            mc: prm.viscosity_model == ViscosityModel::MonaghanCleary,
             tensile,
             inv_w_dx: if tensile { 1.0 / ctx.kernel.w(prm.dx) } else { 0.0 },
         };

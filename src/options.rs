@@ -17,6 +17,7 @@ use crate::error::SimError;
 use crate::pipeline::WallSlip;
 use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
 use crate::surface_tension::SurfaceTensionModel;
+use crate::viscosity::ViscosityModel;
 
 /// What values an option takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -166,7 +167,16 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
     spec("artificial_viscosity_beta", Float, Value::Float(0.0), "").doc("Monaghan beta."),
     spec("viscosity", Float, Value::None, "Pa s")
         .optional()
-        .doc("Dynamic viscosity mu (Morris laminar term); None = off."),
+        .doc("Dynamic viscosity mu (laminar term, see viscosity_model); None = off."),
+    spec("viscosity_model", Choice(&["morris", "monaghan_cleary"]), Value::Choice("morris"), "")
+        .doc("Discrete form of the laminar viscous force: Morris et al. 1997 or Monaghan-Cleary.")
+        .details(
+            "``\"morris\"``: Morris, Fox & Zhu 1997, the pair force along v_ij; it approximates mu lap(u), \
+             so it dissipates only mu |grad u|^2, half the physical 2 mu e:e of a pure strain, and a \
+             free-surface potential flow (a drop's oscillation) is damped too little. \
+             ``\"monaghan_cleary\"``: Monaghan 2005 / Cleary 1998 / Español & Revenga 2003, the pair force \
+             along x_ij proportional to v_ij . x_ij; it dissipates 2 mu e:e (docs/theory.md §5.1).",
+        ),
     spec("wall_slip", Choice(&["no-slip", "free-slip"]), Value::Choice("no-slip"), "").doc("Viscous wall condition."),
     spec("shepard_every", Steps, Value::Steps(0), "").doc("Shepard density re-initialisation every N steps; 0 = off."),
     spec("gradient_correction", Bool, Value::Bool(false), "").doc("Kernel-gradient correction (paper eqs. 13-14)."),
@@ -309,6 +319,9 @@ pub fn set(p: &mut PhysicsConfig, name: &str, value: Value<'_>) -> Result<(), Si
         ("artificial_viscosity", v) => p.artificial_viscosity = keep_or(p.artificial_viscosity, v),
         ("artificial_viscosity_beta", v) => p.artificial_viscosity_beta = keep_or(p.artificial_viscosity_beta, v),
         ("viscosity", v) => p.viscosity = float(v),
+        ("viscosity_model", Value::Choice(c)) => {
+            p.viscosity_model = ViscosityModel::parse(c).ok_or_else(bad_kind)?;
+        }
         ("wall_slip", Value::Choice(c)) => {
             p.wall_slip = match c {
                 "free-slip" => WallSlip::FreeSlip,

@@ -32,6 +32,8 @@ pub struct Params<const D: usize> {
     pub gravity: Vector<D>,
     /// Dynamic viscosity mu (Pa s); 0 when viscosity is off.
     pub viscosity: f64,
+    /// The discrete form of the viscous force (read only when viscosity is on).
+    pub viscosity_model: crate::viscosity::ViscosityModel,
     pub wall_slip: WallSlip,
     /// Monaghan artificial viscosity alpha and beta.
     pub av_alpha: f64,

@@ -11,6 +11,7 @@ use crate::neighbours::{CellGrid, Domain};
 use crate::particles::Vector;
 use crate::pipeline::WallSlip;
 use crate::surface_tension::SurfaceTensionModel;
+use crate::viscosity::ViscosityModel;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
@@ -43,6 +44,8 @@ pub struct PhysicsConfig {
     pub artificial_viscosity_beta: f64,
     /// Dynamic viscosity mu in Pa s; None = off.
     pub viscosity: Option<f64>,
+    /// The discrete form of the laminar viscous force.
+    pub viscosity_model: ViscosityModel,
     pub wall_slip: WallSlip,
     /// Shepard re-initialisation every N steps; 0 = off.
     pub shepard_every: u64,
@@ -96,6 +99,7 @@ impl Default for PhysicsConfig {
             artificial_viscosity: 0.0,
             artificial_viscosity_beta: 0.0,
             viscosity: None,
+            viscosity_model: ViscosityModel::Morris,
             wall_slip: WallSlip::NoSlip,
             shepard_every: 0,
             gradient_correction: false,

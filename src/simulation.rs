@@ -190,6 +190,7 @@ impl<const D: usize> Simulation<D> {
             dx,
             gravity,
             viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
+            viscosity_model: ph.viscosity_model,
             wall_slip: ph.wall_slip,
             av_alpha: ph.artificial_viscosity,
             av_beta: ph.artificial_viscosity_beta,
