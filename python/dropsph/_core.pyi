@@ -107,6 +107,7 @@ class _PhysicsDict(TypedDict, total=False):
     artificial_viscosity: Optional[float]
     artificial_viscosity_beta: Optional[float]
     viscosity: Optional[float]
+    viscosity_model: Optional[Literal["morris", "monaghan_cleary"]]
     wall_slip: Optional[Literal["no-slip", "free-slip"]]
     shepard_every: Optional[int]
     gradient_correction: Optional[bool]
