@@ -82,9 +82,8 @@ struct Consts {
     max_r2: f64,
     av: bool,
     mu2: f64,
-    /// Monaghan-Cleary viscous form instead of Morris. A run-time switch:
-    /// it is the same for every pair, so the branch is always predicted,
-    /// and a const parameter would double the compiled variants.
+    /// Monaghan-Cleary viscous form instead of Morris (chooses the
+    /// compiled loop, see `particle_dispatch`).
     mc: bool,
     tensile: bool,
     inv_w_dx: f64,
@@ -99,37 +98,62 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
     /// results are bitwise identical on any machine (tested).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    fn particle_avx(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle_avx<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
-        self.particle(ctx, k, pk, i)
+        self.particle::<MC>(ctx, k, pk, i)
+    }
+
+    /// The viscous form is a const parameter of the loop, chosen here once
+    /// per particle: as a run-time test inside the pair loop it cost 7 % of
+    /// the viscous Riemann dam break's step time (measured), the loop
+    /// being short of registers. Only the viscous variants get a second copy.
+    #[inline(always)]
+    fn particle_dispatch(&self, avx: bool, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    where
+        F: Flux<D>,
+    {
+        if VISC && k.mc {
+            self.particle_isa::<true>(avx, ctx, k, pk, i)
+        } else {
+            self.particle_isa::<false>(avx, ctx, k, pk, i)
+        }
     }
 
     #[inline(always)]
-    fn particle_dispatch(&self, avx: bool, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle_isa<const MC: bool>(
+        &self,
+        avx: bool,
+        ctx: &Context<D>,
+        k: &Consts,
+        pk: &[Packed<D>],
+        i: usize,
+    ) -> Out<D>
     where
         F: Flux<D>,
     {
         #[cfg(target_arch = "x86_64")]
         if avx {
             // SAFETY: `avx` is true only when the CPU reports AVX (see `run`)
-            return unsafe { self.particle_avx(ctx, k, pk, i) };
+            return unsafe { self.particle_avx::<MC>(ctx, k, pk, i) };
         }
         let _ = avx;
-        self.particle(ctx, k, pk, i)
+        self.particle::<MC>(ctx, k, pk, i)
     }
 
+    /// `MC`: the Monaghan-Cleary viscous form instead of Morris (only read
+    /// when `VISC`).
     #[inline(always)]
-    fn particle(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
         let prm = &ctx.params;
-        let (h, min_r2, max_r2, av, mu2, mc, tensile, inv_w_dx) =
-            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.mc, k.tensile, k.inv_w_dx);
+        let (h, min_r2, max_r2, av, mu2, tensile, inv_w_dx) =
+            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.tensile, k.inv_w_dx);
 
         let qi = &pk[i];
         let xi = qi.x;
@@ -197,7 +221,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                 out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
             }
             if VISC {
-                if mc {
+                if MC {
                     // force along x_ij: also damps irrotational strain
                     let c = monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, rho_j, r2, h);
                     out.acc += grad * (m_j * c);
@@ -253,7 +277,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             }
             if VISC && prm.wall_slip == WallSlip::NoSlip {
                 let v_iw = si.v - ctx.wall_velocity[w - nf];
-                if mc {
+                if MC {
                     let c = monaghan_cleary_factor(mu2, &v_iw, &x_ij, si.rho, rho_w, r2, h);
                     out.acc += grad * (m_w * c);
                     if ENERGY {
