@@ -12,7 +12,7 @@ use crate::diagnostics::Counters;
 use crate::particles::Vector;
 use crate::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
 use crate::riemann::{Flux, SideState};
-use crate::viscosity::{monaghan_pi, morris_factor};
+use crate::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
@@ -82,6 +82,9 @@ struct Consts {
     max_r2: f64,
     av: bool,
     mu2: f64,
+    /// Monaghan-Cleary viscous form instead of Morris (chooses the
+    /// compiled loop, see `particle_dispatch`).
+    mc: bool,
     tensile: bool,
     inv_w_dx: f64,
 }
@@ -95,29 +98,54 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
     /// results are bitwise identical on any machine (tested).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
-    fn particle_avx(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle_avx<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
-        self.particle(ctx, k, pk, i)
+        self.particle::<MC>(ctx, k, pk, i)
+    }
+
+    /// The viscous form is a const parameter of the loop, chosen here once
+    /// per particle: as a run-time test inside the pair loop it cost 7 % of
+    /// the viscous Riemann dam break's step time (measured), the loop
+    /// being short of registers. Only the viscous variants get a second copy.
+    #[inline(always)]
+    fn particle_dispatch(&self, avx: bool, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    where
+        F: Flux<D>,
+    {
+        if VISC && k.mc {
+            self.particle_isa::<true>(avx, ctx, k, pk, i)
+        } else {
+            self.particle_isa::<false>(avx, ctx, k, pk, i)
+        }
     }
 
     #[inline(always)]
-    fn particle_dispatch(&self, avx: bool, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle_isa<const MC: bool>(
+        &self,
+        avx: bool,
+        ctx: &Context<D>,
+        k: &Consts,
+        pk: &[Packed<D>],
+        i: usize,
+    ) -> Out<D>
     where
         F: Flux<D>,
     {
         #[cfg(target_arch = "x86_64")]
         if avx {
             // SAFETY: `avx` is true only when the CPU reports AVX (see `run`)
-            return unsafe { self.particle_avx(ctx, k, pk, i) };
+            return unsafe { self.particle_avx::<MC>(ctx, k, pk, i) };
         }
         let _ = avx;
-        self.particle(ctx, k, pk, i)
+        self.particle::<MC>(ctx, k, pk, i)
     }
 
+    /// `MC`: the Monaghan-Cleary viscous form instead of Morris (only read
+    /// when `VISC`).
     #[inline(always)]
-    fn particle(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
+    fn particle<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
         F: Flux<D>,
     {
@@ -193,10 +221,19 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                 out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
             }
             if VISC {
-                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
-                out.acc += v_ij * (m_j * k);
-                if ENERGY {
-                    out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                if MC {
+                    // force along x_ij: also damps irrotational strain
+                    let c = monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, rho_j, r2, h);
+                    out.acc += grad * (m_j * c);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * c * v_ij.dot(&grad);
+                    }
+                } else {
+                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
+                    out.acc += v_ij * (m_j * k);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                    }
                 }
             }
         }
@@ -240,10 +277,18 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             }
             if VISC && prm.wall_slip == WallSlip::NoSlip {
                 let v_iw = si.v - ctx.wall_velocity[w - nf];
-                let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_w, r2, h);
-                out.acc += v_iw * (m_w * k);
-                if ENERGY {
-                    out.de -= 0.5 * m_w * k * v_iw.norm_squared();
+                if MC {
+                    let c = monaghan_cleary_factor(mu2, &v_iw, &x_ij, si.rho, rho_w, r2, h);
+                    out.acc += grad * (m_w * c);
+                    if ENERGY {
+                        out.de -= 0.5 * m_w * c * v_iw.dot(&grad);
+                    }
+                } else {
+                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_w, r2, h);
+                    out.acc += v_iw * (m_w * k);
+                    if ENERGY {
+                        out.de -= 0.5 * m_w * k * v_iw.norm_squared();
+                    }
                 }
             }
         }
@@ -298,6 +343,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
             max_r2: support * support,
             av: prm.av_alpha > 0.0 || prm.av_beta > 0.0,
             mu2: 2.0 * prm.viscosity,
+            mc: prm.viscosity_model == ViscosityModel::MonaghanCleary,
             tensile,
             inv_w_dx: if tensile { 1.0 / ctx.kernel.w(prm.dx) } else { 0.0 },
         };
