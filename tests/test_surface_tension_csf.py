@@ -96,9 +96,10 @@ def test_mode2_period(dim, n, periods):
 
 
 @pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
-                   "(2D, R/dx = 12, Wendland h = 1.6 dx; 3D at R/dx = 8: -3.4 against 50 1/s); Morris's Laplacian "
-                   "viscosity dissipates half of 2 mu e:e in a strain flow, and a Monaghan-Cleary stress gave "
-                   "16 1/s (docs/calibration.md §7)")
+                   "(2D, R/dx = 12, Wendland h = 1.6 dx; 3D at R/dx = 8: -3.4 against 50 1/s). "
+                   "viscosity_model='monaghan_cleary' gives 14.3 1/s (21.5 at R/dx = 25); a sweep over mu gives "
+                   "decay = -12 1/s + 0.65 x theory, so the CSF feeds the mode about 12 1/s "
+                   "(docs/calibration.md §7)")
 def test_mode2_decay_rate():
     R = 1e-3
     sc = scenes.oscillating_drop(2, R, R / 12)
