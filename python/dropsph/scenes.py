@@ -116,6 +116,10 @@ def tank_walls(dim: int, inner_lo, inner_hi, dx: float, layers: int, sides: bool
     t = layers * dx
     lo = np.array(inner_lo, dtype=float)
     hi = np.array(inner_hi, dtype=float)
+    # the inner box spans whole spacings (rounded up, so no fluid is cut):
+    # otherwise the lattice laid from the outer corner ends a fraction of a
+    # spacing short and the far wall comes out thinner than ``layers``
+    hi = lo + np.ceil((hi - lo) / dx - 1e-9) * dx
     outer_lo = lo.copy()
     outer_hi = hi.copy()
     outer_lo[-1] = lo[-1] - t
