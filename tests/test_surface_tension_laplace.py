@@ -26,6 +26,19 @@ from dropsph import analysis, scenes
 SIGMA = 0.0728
 
 
+def interior_total_pressure(sim):
+    """Mean of p_EOS + p_vir within R/2 of the centroid: a pairwise force
+    carries part of the stress itself (its virial pressure), so Laplace's
+    law holds for the sum."""
+    nf = sim.n_fluid
+    x = np.asarray(sim.positions)[:nf]
+    p = np.asarray(sim.pressures)[:nf].copy()
+    if sim.virial_pressures is not None:
+        p += np.asarray(sim.virial_pressures)
+    inside = np.linalg.norm(x - x.mean(axis=0), axis=1) < 0.5 * sim.scene.meta["radius"]
+    return float(p[inside].mean())
+
+
 def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.25, **physics):
     physics.setdefault("surface_tension_model", "iif_paper")
     physics.setdefault("smoothing_ratio", 1.3)
@@ -44,7 +57,7 @@ def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.
         nf = sim.n_fluid
         vmax = float(np.linalg.norm(np.asarray(sim.velocities)[:nf], axis=1).max())
         ts.append(sim.time / tc)
-        ps.append(analysis.mean_interior_pressure(sim))
+        ps.append(interior_total_pressure(sim))
         if (ts[-1] >= t_min - 1e-9 and vmax < v_tol) or ts[-1] >= t_max - 1e-9:
             break
     ts, ps = np.array(ts), np.array(ps)
@@ -77,7 +90,7 @@ def test_static_drop_has_the_iif_pass_and_calibrated_strength():
     assert sim.iif_strengths[0] == pytest.approx(kappa * s0, rel=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx, p_EOS + p_vir): the IIF drop is a crystal; the Laplace slope is +5.4 sigma at R/dx 8-15 in 2D (p_EOS alone: -5.4 sigma) and 1.96 x 2 sigma at R/dx 4-6 in 3D (p_EOS alone: -2.4); docs/calibration.md")
 def test_laplace_pressure_2d_coarse():
     """Default-suite version: R/dx = 8, 11, 15 at dx = 50 um, cubic, h = 1.3 dx."""
     rows, p_inf, sigma_num, report = laplace_series(2, (8, 11, 15), 5e-5, t_min=3.0, t_max=5.0)
@@ -86,7 +99,7 @@ def test_laplace_pressure_2d_coarse():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])
-@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx, p_EOS + p_vir): the IIF drop is a crystal; the Laplace slope is +5.4 sigma at R/dx 8-15 in 2D (p_EOS alone: -5.4 sigma) and 1.96 x 2 sigma at R/dx 4-6 in 3D (p_EOS alone: -2.4); docs/calibration.md")
 def test_laplace_pressure_2d(kernel):
     """docs/theory.md §7.4: R/dx = 15, 25, 40 within 5%; a fourth radius (30) then
     gives its pressure jump within 5%, and every drop has settled."""
@@ -100,7 +113,7 @@ def test_laplace_pressure_2d(kernel):
         assert r["v_over_tol"] < 1.0, report
 
 
-@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx, p_EOS + p_vir): the IIF drop is a crystal; the Laplace slope is +5.4 sigma at R/dx 8-15 in 2D (p_EOS alone: -5.4 sigma) and 1.96 x 2 sigma at R/dx 4-6 in 3D (p_EOS alone: -2.4); docs/calibration.md")
 def test_laplace_pressure_3d_coarse():
     """Default-suite version: R/dx = 4, 5, 6 at dx = 100 um, within 10% of 2 sigma/R."""
     rows, p_inf, sigma_num, report = laplace_series(3, (4, 5, 6), 1e-4, t_min=3.0, t_max=3.0)
@@ -109,7 +122,7 @@ def test_laplace_pressure_3d_coarse():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kernel", ["cubic", "wendland"])
-@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx, p_EOS + p_vir): the IIF drop is a crystal; the Laplace slope is +5.4 sigma at R/dx 8-15 in 2D (p_EOS alone: -5.4 sigma) and 1.96 x 2 sigma at R/dx 4-6 in 3D (p_EOS alone: -2.4); docs/calibration.md")
 def test_laplace_pressure_3d(kernel):
     rows, p_inf, sigma_num, report = laplace_series(3, (6, 8, 10), 1e-4, kernel, t_min=3.0, t_max=8.0)
     assert sigma_num == pytest.approx(SIGMA, rel=0.10), report
@@ -121,7 +134,7 @@ def test_laplace_pressure_3d(kernel):
     [dict(riemann_limiter=False), dict(xsph=0.3), dict(shepard_every=20), dict(viscosity=0.05)],
     ids=["full-riemann", "xsph", "shepard", "viscosity"],
 )
-@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx): the IIF drop is a crystal; the Laplace slope is negative (-4.7 sigma at R/dx 8-15 in 2D, -8.1 sigma at 15-40, -1.6 sigma in 3D); docs/calibration.md")
+@pytest.mark.xfail(strict=True, reason="measured (iif_paper, h = 1.3 dx, p_EOS + p_vir): the IIF drop is a crystal; the Laplace slope is +5.4 sigma at R/dx 8-15 in 2D (p_EOS alone: -5.4 sigma) and 1.96 x 2 sigma at R/dx 4-6 in 3D (p_EOS alone: -2.4); docs/calibration.md")
 def test_equilibrium_pressure_does_not_depend_on_dissipation(options):
     """At rest the dissipative terms vanish, so the settled interior pressure
     must not depend on them: within 10% of sigma/R of the default run."""
