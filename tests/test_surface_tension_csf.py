@@ -115,9 +115,12 @@ def test_mode2_decay_rate():
 
 
 def test_static_drop_stays_in_place():
-    """The CSF net force on a closed drop is not zero by construction; the
+    """The CSF net force on a closed drop is not zero by construction: the
     centre of mass of a free static drop must still drift less than 0.1 dx
-    over 10 capillary times."""
+    over 10 capillary times, and the net force stay below 1e-3 of the
+    force's magnitude sum_i 2 sigma |kappa_i| |n_i| V_i (measured 1.6e-5).
+    The pressure and viscous pair forces cancel in the sum, so the net of
+    the cached accelerations is the net surface force."""
     dx = 1e-4
     sc = scenes.static_drop(2, 10 * dx, dx)
     sim = dropsph.Simulation(sc)
@@ -127,6 +130,12 @@ def test_static_drop_stays_in_place():
     sim.run(10 * sc.meta["capillary_time"])
     c1 = (m[:, None] * np.asarray(sim.positions)[:nf]).sum(axis=0) / m.sum()
     assert np.linalg.norm(c1 - c0) < 0.1 * dx
+    acc = np.array(sim._engine.cached_rates()[0])[:nf]
+    kappa = np.abs(np.asarray(sim.curvatures))
+    n = np.linalg.norm(np.asarray(sim.surface_normals), axis=1)
+    volume = m / np.asarray(sim.densities)[:nf]
+    scale = (2 * SIGMA * kappa * n * volume).sum()
+    assert np.linalg.norm((m[:, None] * acc).sum(axis=0)) < 1e-3 * scale
 
 
 @pytest.mark.parametrize("model", ["csf", "iif_paper"])
