@@ -157,6 +157,7 @@ impl<const D: usize> FieldCheck<'_, D> {
             step: self.step,
             pass: pass.to_string(),
             time: self.time,
+            retry: Default::default(),
         }
     }
 }

@@ -8,7 +8,8 @@ use crate::error::SimError;
 use crate::pipeline::Context;
 use rayon::prelude::*;
 
-/// Thresholds, relative to dx or rho0.
+/// Thresholds, relative to dx or rho0, and how often a failed step is
+/// retried.
 #[derive(Clone, Debug)]
 pub struct GuardLimits {
     /// Fluid deeper than this many dx below the wall surface has penetrated.
@@ -17,7 +18,14 @@ pub struct GuardLimits {
     pub compression_error: f64,
     pub pair_distance_warn: f64,
     pub pair_distance_error: f64,
+    /// How many times a failed step is retried from its start, each time
+    /// with half the dt, before its error is raised (0: never retry).
+    pub max_retries: u32,
 }
+
+/// The largest `max_retries` accepted: dt / 2^20 is far below the collapse
+/// guard's 1e-3 of the initial acoustic dt, so more halvings add nothing.
+pub const MAX_RETRIES_LIMIT: u32 = 20;
 
 impl Default for GuardLimits {
     fn default() -> Self {
@@ -27,6 +35,7 @@ impl Default for GuardLimits {
             compression_error: 0.30,
             pair_distance_warn: 0.4,
             pair_distance_error: 0.1,
+            max_retries: 3,
         }
     }
 }
@@ -135,6 +144,7 @@ pub fn check<const D: usize>(
             let worst = stats.wall_particle as usize;
             return Err(SimError::Stability {
                 hazard: "wall penetration".into(),
+                retry: Default::default(),
                 step,
                 message: format!(
                     "{} fluid particle(s) are more than {} dx below the wall surface (ids {}; deepest id {} at {:?}); \
@@ -171,6 +181,7 @@ pub fn check<const D: usize>(
     if cmax > limits.compression_error {
         return Err(SimError::Stability {
             hazard: "excess compression".into(),
+            retry: Default::default(),
             step,
             message: format!(
                 "density of particle id {} deviates {:.1}% from rest (limit {:.0}%); the weakly \
@@ -229,6 +240,7 @@ pub fn check<const D: usize>(
         if rel < limits.pair_distance_error {
             return Err(SimError::Stability {
                 hazard: "particle clumping".into(),
+                retry: Default::default(),
                 step,
                 message: format!(
                     "particles {ids} are {rel:.3} dx apart (error below {} dx): tensile instability \

@@ -5,7 +5,7 @@ use crate::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::diagnostics::{Counters, FieldCheck};
 use crate::eos::Tait;
 use crate::equations::{FluidRatesPass, GravityPass};
-use crate::error::SimError;
+use crate::error::{Retried, SimError};
 use crate::guards::{GuardCounters, GuardLimits, Warning};
 use crate::integrator::{advance_density, drift, kick, stable_time_step, StepStart, TimeStep};
 use crate::kernel::Kernel;
@@ -98,7 +98,17 @@ pub struct Simulation<const D: usize> {
     /// The scene's parameters; its particle arrays moved into `ctx.particles`.
     pub scene: SceneConfig<D>,
     start: StepStart<D>,
+    /// The adaptive dt of the next step (`stable_time_step`).
     pub dt: f64,
+    /// After a retried step, the largest dt the next steps may take; it
+    /// doubles with every step that passes and is lifted (infinite) once it
+    /// exceeds the adaptive dt (see `recover_dt`).
+    pub dt_cap: f64,
+    /// Attempts of a step repeated at half the dt after a failure, in total
+    /// (including those of a step that failed in the end).
+    pub step_retries: u64,
+    /// Steps that completed only after one or more retries.
+    pub retried_steps: u64,
     pub last_step: TimeStep,
     /// Acoustic dt at t = 0, the reference of the collapse guard.
     pub dt0_acoustic: f64,
@@ -321,6 +331,9 @@ impl<const D: usize> Simulation<D> {
             scene,
             start,
             dt: ts.dt,
+            dt_cap: f64::INFINITY,
+            step_retries: 0,
+            retried_steps: 0,
             last_step: ts,
             dt0_acoustic: ts.acoustic,
             guard_limits: GuardLimits::default(),
@@ -385,29 +398,99 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// One midpoint predictor-corrector step. On failure the state is
-    /// rolled back to the start of the step and the error returned.
+    /// The dt the next step starts with: the adaptive dt, held below the
+    /// cap while the run recovers from a retried step.
+    pub fn next_dt(&self) -> f64 {
+        self.dt.min(self.dt_cap)
+    }
+
+    /// One step of the scene's integrator. A step that fails (a guard or a
+    /// non-finite value) is rolled back to its start and retried with half
+    /// the dt, down to `dt / 2^max_retries`; if the last attempt fails too,
+    /// the state is that of the start of the step and its error, noting the
+    /// retries, is returned.
     pub fn step(&mut self) -> Result<(), SimError> {
+        self.step_from(self.dt)
+    }
+
+    /// One step whose dt without retries is `base` (the adaptive dt, or
+    /// the shortened last step of `run_until`). The halvings are counted
+    /// from `base`, not from the recovery cap, so a run never steps below
+    /// `base / 2^max_retries` however often it is retried.
+    fn step_from(&mut self, base: f64) -> Result<(), SimError> {
         let counters = self.ctx.counters.snapshot();
         let t0 = Instant::now();
         self.start.save(&self.ctx);
         self.pipeline.record("save_state", t0.elapsed().as_secs_f64());
-        match self.try_step() {
-            Ok(()) => Ok(()),
-            Err(e) => {
-                self.start.restore(&mut self.ctx);
-                self.ctx.counters.restore(counters);
-                self.rates_valid = false;
-                Err(e)
+        // exact: scaling by a power of two
+        let floor = base * 0.5f64.powi(self.guard_limits.max_retries as i32);
+        let mut dt = base.min(self.dt_cap);
+        let mut retries = 0u32;
+        loop {
+            let builds = self.ctx.neighbours.builds;
+            let err = match self.try_step(dt) {
+                Ok(()) => {
+                    if retries > 0 {
+                        self.retried_steps += 1;
+                    }
+                    self.recover_dt(dt, retries > 0);
+                    return Ok(());
+                }
+                Err(e) => e,
+            };
+            self.start.restore(&mut self.ctx);
+            self.ctx.counters.restore(counters);
+            // ctx.rates now hold the failed attempt's rates: the next kdk or
+            // pec step (a retry included) must evaluate them at the start
+            self.rates_valid = false;
+            if self.ctx.neighbours.builds != builds {
+                // the attempt rebuilt the lists at its own positions, which
+                // a diverging attempt may have left non-finite, and then the
+                // displacement test cannot see that the lists are stale:
+                // rebuild at the restored state (only on failure, so a run
+                // without failures sums exactly as before)
+                let nf = self.ctx.particles.n_fluid;
+                self.ctx.neighbours.rebuild_from(&self.ctx.particles.positions, nf);
             }
+            // The decision reads only the error and dt, both independent
+            // of the thread count (the guards reduce with index
+            // tie-breaks), so 1 and 2 threads retry the same steps.
+            let half = 0.5 * dt;
+            if !err.is_retryable() || half < floor {
+                return Err(err.with_retries(Retried { retries, dt, dt_base: base }));
+            }
+            dt = half;
+            retries += 1;
+            self.step_retries += 1;
         }
     }
 
-    fn try_step(&mut self) -> Result<(), SimError> {
-        if self.scene.physics.integrator == IntegratorKind::KickDriftKick {
-            return self.try_step_kdk();
+    /// The dt after a step of `used` s. After a retried step the next step
+    /// takes no more than `used`, and the cap then doubles with every step
+    /// that passes, until the adaptive dt is below it. Why gradual: the
+    /// hazard that failed the step (the first contact of an impact, a
+    /// pressure wave at a wall) lasts a few acoustic times, so jumping
+    /// straight back to the adaptive dt would mostly fail the very next
+    /// step and pay for a wasted attempt again; doubling undoes one halving
+    /// per step, so after a transient the run is back at its adaptive dt
+    /// within as many steps as it needed halvings, and a hazard that
+    /// persists costs one failed attempt at the larger dt, which sets the
+    /// cap again.
+    fn recover_dt(&mut self, used: f64, retried: bool) {
+        if retried {
+            self.dt_cap = used;
+        } else if self.dt_cap.is_finite() {
+            self.dt_cap *= 2.0;
         }
-        let dt = self.dt;
+        if self.dt_cap >= self.dt {
+            self.dt_cap = f64::INFINITY;
+        }
+    }
+
+    fn try_step(&mut self, dt: f64) -> Result<(), SimError> {
+        if self.scene.physics.integrator == IntegratorKind::KickDriftKick {
+            return self.try_step_kdk(dt);
+        }
         let pec = self.scene.physics.integrator == IntegratorKind::PredictEvaluateCorrect;
         if !(pec && self.rates_valid) {
             self.pipeline.evaluate(&mut self.ctx)?;
@@ -425,7 +508,7 @@ impl<const D: usize> Simulation<D> {
         self.check_state("midpoint update")?;
         self.ctx.time += dt;
         self.ctx.step += 1;
-        let r = self.finish_step();
+        let r = self.finish_step(dt);
         if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
@@ -443,8 +526,7 @@ impl<const D: usize> Simulation<D> {
     /// cfl 0.25 in the dam break); one evaluation at (x, v, rho)^{n+1/2..1};
     /// v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}. The rates of the evaluation are
     /// reused by the next step.
-    fn try_step_kdk(&mut self) -> Result<(), SimError> {
-        let dt = self.dt;
+    fn try_step_kdk(&mut self, dt: f64) -> Result<(), SimError> {
         if !self.rates_valid {
             self.pipeline.evaluate(&mut self.ctx)?;
             self.check_rates("rates at t_n")?;
@@ -464,7 +546,7 @@ impl<const D: usize> Simulation<D> {
         self.check_state("kick-drift-kick update")?;
         self.ctx.time += dt;
         self.ctx.step += 1;
-        let r = self.finish_step();
+        let r = self.finish_step(dt);
         if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
@@ -476,10 +558,10 @@ impl<const D: usize> Simulation<D> {
         r
     }
 
-    /// Post-step passes, guards and the next dt; the step counters are
-    /// already advanced (the caller undoes them on error).
-    fn finish_step(&mut self) -> Result<(), SimError> {
-        self.ctx.last_dt = self.dt;
+    /// Post-step passes, guards and the next dt after a step of `dt`; the
+    /// step counters are already advanced (the caller undoes them on error).
+    fn finish_step(&mut self, dt: f64) -> Result<(), SimError> {
+        self.ctx.last_dt = dt;
         // the state was checked after the update; check it again only if a
         // post-step pass changed it (each check reads the whole state)
         if self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step)) {
@@ -498,6 +580,7 @@ impl<const D: usize> Simulation<D> {
             let id = self.ctx.particles.ids.get(ts.particle).copied().unwrap_or(0);
             return Err(SimError::Stability {
                 hazard: "time-step collapse".into(),
+                retry: Default::default(),
                 step: self.ctx.step,
                 message: format!(
                     "dt = {:.3e} s fell below 1e-3 of the initial acoustic dt {:.3e} s; limiting criterion: {} at particle id {id}",
@@ -521,15 +604,7 @@ impl<const D: usize> Simulation<D> {
         let mut n = 0;
         while self.ctx.time < t_end * (1.0 - 1e-12) && n < max_steps {
             let remaining = t_end - self.ctx.time;
-            let saved = self.dt;
-            if remaining < self.dt {
-                self.dt = remaining;
-            }
-            let r = self.step();
-            if r.is_err() {
-                self.dt = saved;
-            }
-            r?;
+            self.step_from(if remaining < self.dt { remaining } else { self.dt })?;
             n += 1;
         }
         Ok(n)
@@ -562,9 +637,21 @@ impl<const D: usize> Simulation<D> {
         self.ctx.time = time;
         self.ctx.step = steps;
         self.dt = dt;
+        // a checkpoint taken during a recovery restores its cap afterwards
+        // (`restore_retry_state`)
+        self.dt_cap = f64::INFINITY;
         self.dt0_acoustic = dt0_acoustic;
         self.ctx.counters.restore(counters);
         self.rates_valid = false;
+    }
+
+    /// The retry state of a checkpoint: the adaptive dt (the restored `dt`
+    /// is the capped one), the recovery cap and the retry counters.
+    pub fn restore_retry_state(&mut self, dt: f64, dt_cap: f64, step_retries: u64, retried_steps: u64) {
+        self.dt = dt;
+        self.dt_cap = dt_cap;
+        self.step_retries = step_retries;
+        self.retried_steps = retried_steps;
     }
 
     /// Overwrite the cached rates (checkpoint restart of the kick-drift-kick

@@ -18,7 +18,7 @@ pub fn to_pyerr(py: Python<'_>, e: SimError) -> PyErr {
             let _ = err.value(py).setattr("field", field);
             err
         }
-        SimError::Divergence { quantity, particle, step, pass, time } => {
+        SimError::Divergence { quantity, particle, step, pass, time, retry } => {
             let err = DivergenceError::new_err(msg);
             let v = err.value(py);
             let _ = v.setattr("quantity", quantity);
@@ -26,15 +26,26 @@ pub fn to_pyerr(py: Python<'_>, e: SimError) -> PyErr {
             let _ = v.setattr("step", step);
             let _ = v.setattr("pass_name", pass);
             let _ = v.setattr("time", time);
+            set_retry(v, retry);
             err
         }
-        SimError::Stability { hazard, step, .. } => {
+        SimError::Stability { hazard, step, retry, .. } => {
             let err = StabilityError::new_err(msg);
-            let _ = err.value(py).setattr("hazard", hazard);
-            let _ = err.value(py).setattr("step", step);
+            let v = err.value(py);
+            let _ = v.setattr("hazard", hazard);
+            let _ = v.setattr("step", step);
+            set_retry(v, retry);
             err
         }
     }
+}
+
+/// `retries` (how often the step was retried at half the dt) and `dt` (the
+/// dt of its last attempt, s; None when it ran at its adaptive dt) on a
+/// stopped step's exception.
+fn set_retry(v: &Bound<'_, pyo3::exceptions::PyBaseException>, retry: crate::error::Retried) {
+    let _ = v.setattr("retries", retry.retries);
+    let _ = v.setattr("dt", retry.applies().then_some(retry.dt));
 }
 
 pub fn scene_err(field: &str, msg: impl Into<String>) -> PyErr {

@@ -257,7 +257,7 @@ impl Engine {
     }
     #[getter]
     fn dt(&self) -> f64 {
-        with_sim!(&self.inner, s => s.dt)
+        with_sim!(&self.inner, s => s.next_dt())
     }
     #[getter]
     fn dt_criterion(&self) -> &'static str {
@@ -454,6 +454,9 @@ impl Engine {
             d.set_item("min_pair_distance_dx", g.min_pair_distance)?;
             d.set_item("compression_warnings", g.compression_warnings)?;
             d.set_item("pair_distance_warnings", g.pair_distance_warnings)?;
+            d.set_item("step_retries", s.step_retries)?;
+            d.set_item("retried_steps", s.retried_steps)?;
+            d.set_item("dt_retry_cap", s.dt_cap.is_finite().then_some(s.dt_cap))?;
         });
         Ok(d)
     }
@@ -464,8 +467,10 @@ impl Engine {
     }
 
     /// Guard thresholds: penetration (dx), compression warn/error
-    /// (fraction of rho0), pair distance warn/error (dx).
-    #[pyo3(signature = (penetration=None, compression_warn=None, compression_error=None, pair_distance_warn=None, pair_distance_error=None))]
+    /// (fraction of rho0), pair distance warn/error (dx), and the number of
+    /// halved-dt retries of a failed step.
+    #[pyo3(signature = (penetration=None, compression_warn=None, compression_error=None, pair_distance_warn=None, pair_distance_error=None, max_retries=None))]
+    #[allow(clippy::too_many_arguments)]
     fn set_guard_limits(
         &mut self,
         penetration: Option<f64>,
@@ -473,7 +478,14 @@ impl Engine {
         compression_error: Option<f64>,
         pair_distance_warn: Option<f64>,
         pair_distance_error: Option<f64>,
+        max_retries: Option<i64>,
     ) -> PyResult<()> {
+        let limit = crate::guards::MAX_RETRIES_LIMIT;
+        if let Some(n) = max_retries {
+            if !(0..=limit as i64).contains(&n) {
+                return Err(scene_err("max_retries", format!("must be a whole number in 0..={limit}, got {n}")));
+            }
+        }
         for (name, v) in [
             ("penetration", penetration),
             ("compression_warn", compression_warn),
@@ -494,6 +506,7 @@ impl Engine {
             if let Some(v) = compression_error { l.compression_error = v; }
             if let Some(v) = pair_distance_warn { l.pair_distance_warn = v; }
             if let Some(v) = pair_distance_error { l.pair_distance_error = v; }
+            if let Some(n) = max_retries { l.max_retries = n as u32; }
         });
         Ok(())
     }
@@ -501,6 +514,44 @@ impl Engine {
     /// Internal: (dt0_acoustic, counters) for checkpoints.
     fn checkpoint_extras(&self) -> (f64, Vec<u64>) {
         with_sim!(&self.inner, s => (s.dt0_acoustic, s.ctx.counters.snapshot().to_vec()))
+    }
+
+    /// Internal: the guard limits, by the names of `set_guard_limits`
+    /// (checkpoints).
+    fn guard_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_sim!(&self.inner, s => {
+            let l = &s.guard_limits;
+            d.set_item("penetration", l.penetration)?;
+            d.set_item("compression_warn", l.compression_warn)?;
+            d.set_item("compression_error", l.compression_error)?;
+            d.set_item("pair_distance_warn", l.pair_distance_warn)?;
+            d.set_item("pair_distance_error", l.pair_distance_error)?;
+            d.set_item("max_retries", l.max_retries)?;
+        });
+        Ok(d)
+    }
+
+    /// Internal: (adaptive dt, recovery cap or None, step retries, retried
+    /// steps) for checkpoints.
+    fn retry_state(&self) -> (f64, Option<f64>, u64, u64) {
+        with_sim!(&self.inner, s => (s.dt, s.dt_cap.is_finite().then_some(s.dt_cap), s.step_retries, s.retried_steps))
+    }
+
+    /// Internal: restore `retry_state` from a checkpoint (after `restore_state`).
+    fn restore_retry_state(
+        &mut self,
+        dt: f64,
+        dt_cap: Option<f64>,
+        step_retries: u64,
+        retried_steps: u64,
+    ) -> PyResult<()> {
+        let cap = dt_cap.unwrap_or(f64::INFINITY);
+        if !(dt.is_finite() && dt > 0.0 && cap > 0.0) {
+            return Err(scene_err("checkpoint", format!("bad retry state: dt {dt}, cap {cap}")));
+        }
+        with_sim!(&mut self.inner, s => s.restore_retry_state(dt, cap, step_retries, retried_steps));
+        Ok(())
     }
 
     /// Internal: (acc, drho, de, xsph, valid) cached rates (checkpoints).
