@@ -27,9 +27,17 @@ __all__ = [
 class SceneError(ValueError):
     """Invalid scene, physics option or argument; names the field and the first bad particle."""
 class DivergenceError(RuntimeError):
-    """A non-finite value appeared; names the quantity, particle, pass, step and time."""
+    """A non-finite value appeared; names the quantity, particle, pass, step and time.
+
+    Raised from a step also after its retries at half the dt: ``retries``
+    (int) says how many, ``dt`` the dt of the last attempt in s (None
+    when the step ran at its full dt)."""
 class StabilityError(RuntimeError):
-    """A stability guard stopped the run (penetration, compression, clumping, dt collapse; docs/theory.md §12)."""
+    """A stability guard stopped the run (penetration, compression, clumping, dt collapse; docs/theory.md §12).
+
+    Raised from a step also after its retries at half the dt: ``retries``
+    (int) says how many, ``dt`` the dt of the last attempt in s (None
+    when the step ran at its full dt)."""
 
 def set_num_threads(n: int) -> None:
     """Set the number of worker threads used by every simulation.
@@ -301,6 +309,7 @@ class Engine:
         compression_error: Optional[float] = None,
         pair_distance_warn: Optional[float] = None,
         pair_distance_error: Optional[float] = None,
+        max_retries: Optional[int] = None,
     ) -> None:
         """Change guard thresholds; None keeps a value.
 
@@ -312,7 +321,15 @@ class Engine:
             |rho/rho0 - 1| (fraction).
         pair_distance_warn, pair_distance_error : float, optional
             Pair distance in dx.
+        max_retries : int, optional
+            Halved-dt retries of a failed step before its error (0 to 20).
         """
+    def guard_limits(self) -> Dict[str, Any]:
+        """Internal (checkpoints): the guard limits by their ``set_guard_limits`` names."""
+    def retry_state(self) -> Tuple[float, Optional[float], int, int]:
+        """Internal (checkpoints): ``(adaptive dt in s, recovery cap in s or None, step retries, retried steps)``."""
+    def restore_retry_state(self, dt: float, dt_cap: Optional[float], step_retries: int, retried_steps: int) -> None:
+        """Internal (checkpoints): restore :meth:`retry_state` (after :meth:`restore_state`)."""
     def checkpoint_extras(self) -> Tuple[float, List[int]]:
         """Internal (checkpoints): ``(dt0_acoustic in s, counters)``."""
     def cached_rates(self) -> Tuple[List[List[float]], List[float], List[float], List[List[float]], bool]:

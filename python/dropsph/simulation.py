@@ -44,6 +44,23 @@ class Simulation:
     taken once shows later steps, and keeps the core alive. Fluid particles
     come first (``kinds == 0``), then wall particles (``kinds == 1``).
 
+    A step that trips a stability guard or produces a non-finite value
+    (docs/theory.md §12) is rolled back to its start and retried with half
+    the time step, up to ``max_retries`` times (a guard limit, default 3, so
+    down to dt/8; see :meth:`set_guard_limits`). Only if the last attempt
+    fails too is the :class:`StabilityError` or :class:`DivergenceError`
+    raised: it names the hazard or quantity, the particle and the step as
+    before, says after how many retries and at which dt it failed (the
+    exception's ``retries`` and ``dt`` attributes), and the arrays keep the
+    state at the start of that step. After a retried step the next step
+    takes at most the dt that worked, and that cap doubles with every step
+    that passes until it is above the adaptive dt again (CFL, force, viscous
+    and capillary limits), so a transient such as the first contact of an
+    impact does not fail the very next step. The retries are counted by
+    :meth:`diagnostics` (``step_retries``, ``retried_steps``); a run that
+    never needs one is bitwise the same as with ``max_retries=0``, and the
+    retry decisions do not depend on the thread count.
+
     Parameters
     ----------
     scene : Scene
@@ -74,7 +91,8 @@ class Simulation:
         Raises
         ------
         StabilityError, DivergenceError
-            A guard stopped the step; the arrays keep the last good state.
+            A guard stopped the step, also after its retries at smaller dt;
+            the arrays keep the last good state.
         """
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"n: must be a non-negative int, got {n!r}")
@@ -149,7 +167,9 @@ class Simulation:
 
     @property
     def dt(self) -> float:
-        """The time step (s) the next step will use."""
+        """The time step (s) the next step will use: the adaptive dt, or less
+        while the run recovers from a retried step (before any retry of its
+        own)."""
         return float(self._engine.dt)
 
     @property
@@ -256,7 +276,10 @@ class Simulation:
             ``penetration`` (depth below the wall surface, in dx),
             ``compression_warn`` / ``compression_error`` (|rho/rho0 - 1|, a
             fraction), ``pair_distance_warn`` / ``pair_distance_error`` (in
-            dx). Options not given keep their values.
+            dx), ``max_retries`` (int, 0 to 20, default 3: how often a failed
+            step is retried with half the dt before its error is raised; 0
+            raises at once). Options not given keep their values. Saved in
+            checkpoints.
         """
         self._engine.set_guard_limits(**limits)
 
@@ -273,7 +296,12 @@ class Simulation:
             ``pressure_noise`` (Pa: std of p minus its Shepard-smoothed
             value, computed on this call), ``max_compression``,
             ``min_pair_distance_dx``, ``compression_warnings``,
-            ``pair_distance_warnings``.
+            ``pair_distance_warnings``, ``step_retries`` (attempts repeated
+            at half the dt after a failure, in total, those of a step that
+            failed in the end included), ``retried_steps`` (steps that
+            completed only after a retry), ``dt_retry_cap`` (s: the most the
+            next step may take while the dt recovers from a retry, else
+            None).
         """
         return dict(self._engine.diagnostics())
 
@@ -391,8 +419,9 @@ class Simulation:
     def save(self, path: "os.PathLike[str] | str") -> None:
         """Write the full state to a checkpoint file.
 
-        Scene, physics, particles, time, steps, dt, counters, cached rates and
-        probe histories go to exactly ``path`` (npz format, no extension
+        Scene, physics, particles, time, steps, dt (with its recovery cap
+        after a retried step), counters (retries included), guard limits,
+        cached rates and probe histories go to exactly ``path`` (npz format, no extension
         appended). Atomic: a temporary file is renamed over ``path``, so an
         interrupted save leaves any previous file intact.
 
@@ -412,6 +441,8 @@ class Simulation:
             periodic=sc.periodic, domain=None if sc.domain is None else [list(map(float, sc.domain[0])), list(map(float, sc.domain[1]))],
             meta=_jsonable(sc.meta), time=self.time, steps=self.steps, dt=self.dt, dt0_acoustic=dt0,
             counters=[int(c) for c in counters],
+            guard_limits=dict(self._engine.guard_limits()),
+            retry_state=list(self._engine.retry_state()),
             probes={k: dict(point=list(map(float, p["point"])), quantity=p["quantity"], particles=p["particles"],
                             min_support=p["min_support"], t=list(map(float, p["t"])), v=list(map(float, p["v"])))
                     for k, p in self._probes.items()},
@@ -506,6 +537,14 @@ class Simulation:
                 float(header["time"]), int(header["steps"]), float(header["dt"]), float(header["dt0_acoustic"]),
                 [int(c) for c in header["counters"]],
             )
+            # absent from checkpoints written before steps were retried:
+            # the defaults and no cap, as those runs had
+            if "guard_limits" in header:
+                sim._engine.set_guard_limits(**header["guard_limits"])
+            if "retry_state" in header:
+                dt, cap, retries, retried = header["retry_state"]
+                sim._engine.restore_retry_state(float(dt), None if cap is None else float(cap), int(retries),
+                                                int(retried))
             if header.get("rates_valid") and "rate_acc" in data:
                 sim._engine.restore_rates(
                     np.ascontiguousarray(data["rate_acc"], dtype=np.float64),
