@@ -329,7 +329,17 @@ class Engine:
     def retry_state(self) -> Tuple[float, Optional[float], int, int]:
         """Internal (checkpoints): ``(adaptive dt in s, recovery cap in s or None, step retries, retried steps)``."""
     def restore_retry_state(self, dt: float, dt_cap: Optional[float], step_retries: int, retried_steps: int) -> None:
-        """Internal (checkpoints): restore :meth:`retry_state` (after :meth:`restore_state`)."""
+        """Internal (checkpoints): restore :meth:`retry_state` (after :meth:`restore_state`).
+
+        Parameters
+        ----------
+        dt : float
+            The adaptive dt in s.
+        dt_cap : float or None
+            The recovery cap in s, None when the dt is not held down.
+        step_retries, retried_steps : int
+            The retry counters.
+        """
     def checkpoint_extras(self) -> Tuple[float, List[int]]:
         """Internal (checkpoints): ``(dt0_acoustic in s, counters)``."""
     def cached_rates(self) -> Tuple[List[List[float]], List[float], List[float], List[List[float]], bool]:
