@@ -17,7 +17,7 @@ import pytest
 import dropsph
 from dropsph import analysis, scenes
 
-from test_surface_tension_oscillation import deformation, fit_damped_cosine
+from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
 
 SIGMA = 0.0728
 

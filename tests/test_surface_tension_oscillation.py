@@ -17,51 +17,9 @@ import pytest
 
 import dropsph
 from dropsph import scenes
+from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
 
 SIGMA = 0.0728
-
-
-def deformation(sim):
-    fl = np.asarray(sim.kinds) == 0
-    x = np.asarray(sim.positions)[fl]
-    m = np.asarray(sim.masses)[fl]
-    d = x - (m[:, None] * x).sum(axis=0) / m.sum()
-    return float((m * (d[:, 0] ** 2 - d[:, 1] ** 2)).sum() / m.sum())
-
-
-def fit_damped_cosine(t, q, omega0, gamma0, iterations=200):
-    """Least squares q = A exp(-g t) cos(w t + phi) + c; returns (w, g, A, phi, c, rms)."""
-    t = np.asarray(t, float)
-    q = np.asarray(q, float)
-    # linear start for A, phi, c at the theory's omega and gamma
-    e = np.exp(-gamma0 * t)
-    M = np.stack([e * np.cos(omega0 * t), -e * np.sin(omega0 * t), np.ones_like(t)], axis=1)
-    (a, b, c), *_ = np.linalg.lstsq(M, q, rcond=None)
-    p = np.array([math.hypot(a, b), gamma0, omega0, math.atan2(b, a), c])
-
-    def model(p):
-        A, g, w, phi, c = p
-        return A * np.exp(-g * t) * np.cos(w * t + phi) + c
-
-    lam = 1e-3
-    r = q - model(p)
-    for _ in range(iterations):
-        A, g, w, phi, c = p
-        ex = np.exp(-g * t)
-        co, si = np.cos(w * t + phi), np.sin(w * t + phi)
-        J = np.stack([ex * co, -t * A * ex * co, -t * A * ex * si, -A * ex * si, np.ones_like(t)], axis=1)
-        H = J.T @ J
-        step = np.linalg.solve(H + lam * np.diag(np.diag(H)), J.T @ r)
-        p_new = p + step
-        r_new = q - model(p_new)
-        if r_new @ r_new < r @ r:
-            p, r, lam = p_new, r_new, lam * 0.3
-            if np.linalg.norm(step[1:3] / np.array([max(abs(p[1]), 1.0), p[2]])) < 1e-10:
-                break
-        else:
-            lam *= 10
-    A, g, w, phi, c = p
-    return w, g, A, phi, c, float(np.sqrt(np.mean(r**2)))
 
 
 def run_oscillation(n, periods, samples_per_period=40):

@@ -25,7 +25,7 @@ import pytest
 import dropsph
 from dropsph import scenes
 from test_numerics_taylor_green import _report, decay
-from test_surface_tension_oscillation import deformation, fit_damped_cosine
+from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
 
 MU = 1e-3
 RHO = 1000.0

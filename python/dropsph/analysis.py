@@ -7,7 +7,7 @@ numbers in SI units; formulas follow docs/theory.md §10.3 and 11.
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -480,6 +480,89 @@ def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, r
     R = sim.scene.meta["radius"] if radius is None else radius
     sel = np.linalg.norm(x - c, axis=1) < 0.5 * R
     return float(p[sel].mean())
+
+
+def mode2_deformation(sim: Any) -> float:
+    """Mode-2 deformation q = <x^2> - <y^2> of the fluid about its centroid
+    (mass-weighted), in m^2 (docs/theory.md §11.3).
+
+    q is proportional to the mode-2 amplitude of a drop and, unlike the
+    extents, does not jump by whole particle spacings as surface particles
+    move, so it can be fitted by :func:`fit_damped_cosine`.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A drop scene (2D or 3D; the x-y plane is used).
+    """
+    fl = np.asarray(sim.kinds) == 0
+    x = np.asarray(sim.positions)[fl]
+    m = np.asarray(sim.masses)[fl]
+    d = x - (m[:, None] * x).sum(axis=0) / m.sum()
+    return float((m * (d[:, 0] ** 2 - d[:, 1] ** 2)).sum() / m.sum())
+
+
+def fit_damped_cosine(t: Sequence[float], q: Sequence[float], omega0: float, gamma0: float,
+                      iterations: int = 200) -> Tuple[float, float, float, float, float, float]:
+    """Least-squares fit q = A exp(-g t) cos(w t + phi) + c (Levenberg-Marquardt).
+
+    The fit starts from the theory's angular frequency and decay rate, with
+    A, phi and c from the linear least-squares problem at those values, so
+    it converges to the oscillation near the theory rather than to a
+    harmonic of the sampling.
+
+    Parameters
+    ----------
+    t : sequence of float
+        Sample times in s.
+    q : sequence of float
+        Signal, e.g. :func:`mode2_deformation`.
+    omega0 : float
+        Starting angular frequency in rad/s.
+    gamma0 : float
+        Starting amplitude decay rate in 1/s.
+    iterations : int
+        Maximum Levenberg-Marquardt iterations.
+
+    Returns
+    -------
+    tuple of float
+        ``(w, g, A, phi, c, rms)``: fitted angular frequency (rad/s), decay
+        rate (1/s), amplitude, phase, offset and the rms residual (units of
+        q). An rms residual comparable to ``|A|`` means the signal is not a
+        damped oscillation and ``w`` is not a period.
+    """
+    t = np.asarray(t, float)
+    q = np.asarray(q, float)
+    # linear start for A, phi, c at the theory's omega and gamma
+    e = np.exp(-gamma0 * t)
+    M = np.stack([e * np.cos(omega0 * t), -e * np.sin(omega0 * t), np.ones_like(t)], axis=1)
+    (a, b, c), *_ = np.linalg.lstsq(M, q, rcond=None)
+    p = np.array([math.hypot(a, b), gamma0, omega0, math.atan2(b, a), c])
+
+    def model(p: np.ndarray) -> np.ndarray:
+        A, g, w, phi, c = p
+        return A * np.exp(-g * t) * np.cos(w * t + phi) + c
+
+    lam = 1e-3
+    r = q - model(p)
+    for _ in range(iterations):
+        A, g, w, phi, c = p
+        ex = np.exp(-g * t)
+        co, si = np.cos(w * t + phi), np.sin(w * t + phi)
+        J = np.stack([ex * co, -t * A * ex * co, -t * A * ex * si, -A * ex * si, np.ones_like(t)], axis=1)
+        H = J.T @ J
+        step = np.linalg.solve(H + lam * np.diag(np.diag(H)), J.T @ r)
+        p_new = p + step
+        r_new = q - model(p_new)
+        if r_new @ r_new < r @ r:
+            p, r, lam = p_new, r_new, lam * 0.3
+            if np.linalg.norm(step[1:3] / np.array([max(abs(p[1]), 1.0), p[2]])) < 1e-10:
+                break
+        else:
+            lam *= 10
+    A, g, w, phi, c = p
+    return float(w), float(g), float(A), float(phi), float(c), float(np.sqrt(np.mean(r**2)))
 
 
 def extents(sim: Any) -> np.ndarray:
