@@ -2,6 +2,7 @@
 table and plot; errors fall with resolution where the scheme converges."""
 
 import csv
+import math
 
 import pytest
 
@@ -31,3 +32,43 @@ def test_hydrostatic_error_falls_with_resolution():
     fine = accuracy.run_one("hydrostatic", "riemann", 2, 1)
     assert not coarse["failed"] and not fine["failed"]
     assert fine["error"] < coarse["error"], (coarse["error"], fine["error"])
+
+
+@pytest.fixture(scope="module")
+def surface_tension_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("accuracy_st")
+    rc = cli.main(["bench", "accuracy", "--cases", *accuracy.SURFACE_TENSION_CASES, "--levels", "0",
+                   "--threads", "1", "--out", str(out)])
+    assert rc == 0
+    return out, list(csv.DictReader(open(out / "accuracy.csv")))
+
+
+def test_surface_tension_part_runs_every_model(surface_tension_study):
+    """At the coarsest level every surface-tension case runs each of its
+    models once, and every row has a cost; its error is a number unless a
+    guard stopped the run, and then the row says why."""
+    out, rows = surface_tension_study
+    expected = [(c, g) for c in accuracy.SURFACE_TENSION_CASES for g in accuracy.CASE_CONFIGS[c]]
+    assert [(r["case"], r["config"]) for r in rows] == expected
+    assert {"csf", "iif_paper"} <= set(accuracy.CASE_CONFIGS["st_laplace"]) & set(accuracy.CASE_CONFIGS["st_mode2"])
+    for r in rows:
+        cost = float(r["us_per_particle_step"])
+        assert math.isfinite(cost) and cost > 0 and int(r["steps"]) > 0, r
+        if r["failed"]:
+            assert math.isnan(float(r["error"])), r
+        else:
+            assert math.isfinite(float(r["error"])), r
+    assert (out / "pareto.png").stat().st_size > 1000
+    md = (out / "accuracy.md").read_text()
+    assert "**st_laplace**" in md and "**st_mode2**" in md and "load average" in md
+
+
+def test_laplace_error_separates_csf_from_iif():
+    """At the study's R/dx = 11 (dx = 50 um) CSF gives Laplace's sigma/R within
+    a few percent; the paper's IIF gives a negative interior pressure of
+    thousands of Pa. A study that swapped the models' settings fails here."""
+    csf = accuracy.run_one("st_laplace", "csf", 1, 1)
+    iif = accuracy.run_one("st_laplace", "iif_paper", 1, 1)
+    assert not csf["failed"] and not iif["failed"], (csf["failed"], iif["failed"])
+    assert csf["error"] < 0.1, csf["note"]
+    assert iif["error"] > 0.5, iif["note"]

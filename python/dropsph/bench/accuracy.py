@@ -6,6 +6,11 @@ case's reference answer (docs/theory.md §11) and the cost (wall time, time per
 particle-step, steps taken, peak memory of the run's own process). Each run
 is a fresh process, so peak memory is the run's own and runs do not share
 caches. Output: ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
+
+The surface-tension cases (``st_laplace``, ``st_mode2``) compare the
+surface-tension models instead (``SURFACE_TENSION_CONFIGS``), each with the
+kernel it is meant to run with; ``CASE_CONFIGS`` says which configurations
+each case runs, so the flux options and the models are never crossed.
 """
 
 from __future__ import annotations
@@ -35,6 +40,21 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
     "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
 }
+
+#: Surface-tension models, each with its kernel, on top of the drop builders'
+#: own physics. "csf" keeps the builders' default Wendland C2 at h = 1.6 dx
+#: (the support CSF needs, docs/calibration.md §7); "iif_paper" runs at the
+#: paper's cubic spline, h = 1.3 dx, where its strength is calibrated;
+#: "csf/cubic" isolates the kernel from the model; "csf+monaghan_cleary"
+#: changes only the viscous form, which matters for the oscillation's decay.
+SURFACE_TENSION_CONFIGS: Dict[str, Dict[str, Any]] = {
+    "csf": dict(surface_tension_model="csf"),
+    "iif_paper": dict(surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3),
+    "csf/cubic": dict(surface_tension_model="csf", kernel="cubic", smoothing_ratio=1.3),
+    "csf+monaghan_cleary": dict(surface_tension_model="csf", viscosity_model="monaghan_cleary"),
+}
+
+ALL_CONFIGS: Dict[str, Dict[str, Any]] = {**CONFIGS, **SURFACE_TENSION_CONFIGS}
 
 
 def _hydrostatic(level: int, cfg: Dict[str, Any]) -> Tuple[Any, Callable, str]:
@@ -126,6 +146,64 @@ def _impact_run(sim) -> float:
     return float(np.mean(errs))
 
 
+#: Static drop of the surface-tension study: dx = 50 um, R/dx per level (the
+#: radii of tests/test_surface_tension_csf.py::test_laplace_pressure).
+ST_LAPLACE_DX = 5e-5
+ST_LAPLACE_RADII = (8, 11, 15)
+#: Mode-2 drop of the surface-tension study: R = 1 mm, R/dx per level.
+ST_MODE2_RADII = (8, 12, 16)
+
+
+def _st_laplace(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    n = ST_LAPLACE_RADII[level]
+    return Simulation(scenes.static_drop(2, n * ST_LAPLACE_DX, ST_LAPLACE_DX, **cfg))
+
+
+def _st_laplace_run(sim, t_end: float = 3.0) -> Tuple[float, str]:
+    """Relax for ``t_end`` capillary times; p_in averaged over the last one
+    (five samples a quarter capillary time apart), because the drop still
+    breathes acoustically and one sample would measure the phase of that."""
+    from .. import analysis
+
+    meta = sim.scene.meta
+    tc = meta["capillary_time"]
+    ps = []
+    for k in range(1, int(4 * t_end) + 1):
+        sim.run(k * 0.25 * tc)
+        if sim.time >= (t_end - 1.0) * tc - 1e-12:
+            ps.append(analysis.mean_interior_pressure(sim))
+    p_in = float(np.mean(ps))
+    return abs(p_in / meta["laplace"] - 1), f"p_in {p_in:.0f} Pa vs sigma/R {meta['laplace']:.0f} Pa"
+
+
+def _st_mode2(level: int, cfg: Dict[str, Any]):
+    from .. import Simulation, scenes
+
+    R = 1e-3
+    return Simulation(scenes.oscillating_drop(2, R, R / ST_MODE2_RADII[level], **cfg))
+
+
+def _st_mode2_run(sim, periods: float = 3.0, samples_per_period: int = 40) -> Tuple[float, str]:
+    """Period error of the damped-cosine fit over ``periods`` theory periods.
+    The note carries the fit's rms residual over its amplitude: near or above
+    1 the signal is not an oscillation and its "period" means nothing."""
+    from .. import analysis
+
+    meta = sim.scene.meta
+    T = meta["period"]
+    ts, qs = [0.0], [analysis.mode2_deformation(sim)]
+    for k in range(1, int(periods * samples_per_period) + 1):
+        sim.run(k * T / samples_per_period)
+        ts.append(sim.time)
+        qs.append(analysis.mode2_deformation(sim))
+    w, g, A, _, _, rms = analysis.fit_damped_cosine(ts, qs, meta["omega"], meta["decay_rate"])
+    T_fit = 2 * math.pi / w
+    return abs(T_fit / T - 1), (f"T_fit/T {T_fit / T:.3f}, decay {g:.0f} vs {meta['decay_rate']:.0f} 1/s, "
+                                f"fit rms {rms / max(abs(A), 1e-300):.2f} A")
+
+
 #: case -> (builder(level, physics overrides) -> Simulation, run+metric, metric description)
 CASES: Dict[str, Tuple[Callable, Callable, str]] = {
     "hydrostatic": (lambda lv, c: _hydrostatic(lv, c)[0], lambda s: (s.run(5 * math.sqrt(0.1 / 9.81)), _hydrostatic_metric(s))[1],
@@ -134,7 +212,20 @@ CASES: Dict[str, Tuple[Callable, Callable, str]] = {
     "taylor_green": (_taylor_green, _taylor_green_run, "|decay rate / 8 pi^2 nu - 1| over t <= 0.5, L/dx = 20, 30, 40"),
     "laplace": (_laplace, _laplace_run, "|p_in / (sigma/R) - 1| after 3 capillary times, R/dx = 8, 12, 16"),
     "drop_impact": (_impact, _impact_run, "mean |D*/(2.8 t*^0.5) - 1| for t* in [0.05, 0.3], D/dx = 20, 30, 40"),
+    "st_laplace": (_st_laplace, _st_laplace_run,
+                   "2D static drop, |p_in / (sigma/R) - 1|, p_in averaged over the 3rd capillary time, "
+                   "dx = 50 um, R/dx = 8, 11, 15"),
+    "st_mode2": (_st_mode2, _st_mode2_run,
+                 "2D mode-2 drop (R = 1 mm, V0 = 0.05 R omega), |T_fit / T - 1| of a damped-cosine fit "
+                 "over 3 periods, R/dx = 8, 12, 16"),
 }
+
+#: case -> the configurations it runs (keys of ``ALL_CONFIGS``).
+CASE_CONFIGS: Dict[str, List[str]] = {c: list(CONFIGS) for c in CASES}
+CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic"]
+CASE_CONFIGS["st_mode2"] = list(SURFACE_TENSION_CONFIGS)
+#: The surface-tension part of the study.
+SURFACE_TENSION_CASES = ["st_laplace", "st_mode2"]
 
 
 def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
@@ -145,7 +236,7 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     case : str
         A key of ``CASES``.
     config : str
-        A key of ``CONFIGS``.
+        A key of ``ALL_CONFIGS`` listed in ``CASE_CONFIGS[case]``.
     level : int
         Resolution level 0, 1 or 2.
     threads : int
@@ -155,7 +246,9 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     -------
     dict
         ``error``, ``wall_s``, ``steps``, ``particles``,
-        ``us_per_particle_step``, ``peak_rss_mb``, ``failed`` (message or "").
+        ``us_per_particle_step``, ``peak_rss_mb``, ``failed`` (message or ""),
+        ``note`` (what the case adds to its error, or ""). A run stopped
+        by a stability guard keeps its cost up to the stop.
     """
     import warnings
 
@@ -164,17 +257,26 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     warnings.simplefilter("ignore")
     set_num_threads(threads)
     build, measure, _ = CASES[case]
-    cfg = dict(CONFIGS[config])
-    row: Dict[str, Any] = dict(case=case, config=config, level=level)
+    if config not in CASE_CONFIGS[case]:
+        raise ValueError(f"case {case!r} does not run config {config!r} (runs {CASE_CONFIGS[case]})")
+    cfg = dict(ALL_CONFIGS[config])
+    row: Dict[str, Any] = dict(case=case, config=config, level=level, note="")
+    sim = None
+    t0 = time.perf_counter()
     try:
-        t0 = time.perf_counter()
         sim = build(level, cfg)
         err = measure(sim)
         wall = time.perf_counter() - t0
+        if isinstance(err, tuple):
+            err, row["note"] = err
         row.update(error=float(err), wall_s=wall, steps=sim.steps, particles=sim.n_fluid,
                    us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="")
     except Exception as exc:  # a configuration that fails is a result too
-        row.update(error=math.nan, wall_s=math.nan, steps=0, particles=0, us_per_particle_step=math.nan,
+        wall = time.perf_counter() - t0
+        steps = sim.steps if sim is not None else 0
+        cost = 1e6 * wall / (steps * sim.n_fluid) if steps else math.nan
+        row.update(error=math.nan, wall_s=wall if steps else math.nan, steps=steps,
+                   particles=sim.n_fluid if sim is not None else 0, us_per_particle_step=cost,
                    failed=f"{type(exc).__name__}: {str(exc)[:120]}")
     row["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return row
@@ -189,14 +291,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         The sub-command's parser.
     """
     p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
-    p.add_argument("--configs", nargs="+", default=list(CONFIGS), choices=list(CONFIGS))
+    p.add_argument("--configs", nargs="+", default=list(ALL_CONFIGS), choices=list(ALL_CONFIGS),
+                   help="configurations to run; each case runs those of them it takes (CASE_CONFIGS)")
     p.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2], choices=[0, 1, 2])
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--out", default="out/accuracy")
     p.set_defaults(func=run)
 
 
-def write_outputs(rows: List[Dict[str, Any]], out: Path) -> None:
+def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> None:
     """Write ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
 
     Parameters
@@ -205,25 +308,32 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path) -> None:
         Results of :func:`run_one`.
     out : pathlib.Path
         Output folder (created).
+    preamble : str
+        Text put before the tables of ``accuracy.md`` (how the runs were made).
     """
     out.mkdir(parents=True, exist_ok=True)
     keys = ["case", "config", "level", "particles", "error", "wall_s", "us_per_particle_step", "steps",
-            "peak_rss_mb", "failed"]
+            "peak_rss_mb", "failed", "note"]
     with open(out / "accuracy.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k) for k in keys})
-    lines = []
+    lines = [preamble, ""] if preamble else []
     for case in dict.fromkeys(r["case"] for r in rows):
         lines += [f"**{case}**: {CASES[case][2]}", "",
                   "| config | particles | error | wall s | us/particle-step | steps | peak MB |",
                   "|---|---:|---:|---:|---:|---:|---:|"]
         for r in (r for r in rows if r["case"] == case):
-            if r["failed"]:
+            note = f" ({r['note']})" if r.get("note") else ""
+            if r["failed"] and r["steps"]:
+                # stopped by a guard after some steps: its cost so far is still a measurement
+                lines.append(f"| {r['config']} | {r['particles']} | failed: {r['failed'][:60]} | {r['wall_s']:.1f} | "
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+            elif r["failed"]:
                 lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | |")
             else:
-                lines.append(f"| {r['config']} | {r['particles']} | {r['error']:.3g} | {r['wall_s']:.1f} | "
+                lines.append(f"| {r['config']} | {r['particles']} | {r['error']:.3g}{note} | {r['wall_s']:.1f} | "
                              f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
         lines.append("")
     (out / "accuracy.md").write_text("\n".join(lines))
@@ -266,16 +376,23 @@ def run(args: argparse.Namespace) -> int:
     int
         Exit code.
     """
-    jobs = [(c, g, lv) for c in args.cases for g in args.configs for lv in args.levels]
+    jobs = [(c, g, lv) for c in args.cases for g in args.configs if g in CASE_CONFIGS[c] for lv in args.levels]
     rows: List[Dict[str, Any]] = []
     ctx = mp.get_context("spawn")
-    print(f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s)")
+    # the cost columns are only comparable between runs made under the same load
+    load0 = os.getloadavg()
+    print(f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s), "
+          f"load average {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}")
     for c, g, lv in jobs:
         with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as ex:
             r = ex.submit(run_one, c, g, lv, args.threads).result()
         rows.append(r)
         status = r["failed"] or f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step"
-        print(f"  {c:13s} {g:18s} level {lv}: {status}", flush=True)
-    write_outputs(rows, Path(args.out))
+        print(f"  {c:13s} {g:19s} level {lv}: {status}", flush=True)
+    load1 = os.getloadavg()
+    preamble = (f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s), on {os.cpu_count()} cores; "
+                f"1-minute load average {load0[0]:.2f} before and {load1[0]:.2f} after "
+                f"(5-minute {load0[1]:.2f} / {load1[1]:.2f}).")
+    write_outputs(rows, Path(args.out), preamble)
     print(f"wrote {args.out}/accuracy.csv, accuracy.md, pareto.png")
     return 0
