@@ -342,22 +342,32 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from matplotlib.ticker import NullFormatter
+
     cases = list(dict.fromkeys(r["case"] for r in rows))
+    configs = list(dict.fromkeys(r["config"] for r in rows))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 4), squeeze=False)
+    handles: Dict[str, Any] = {}
     for ax, case in zip(axes[0], cases):
-        for k, cfg in enumerate(dict.fromkeys(r["config"] for r in rows)):
+        for k, cfg in enumerate(configs):
             pts = sorted((r["wall_s"], r["error"]) for r in rows
                          if r["case"] == case and r["config"] == cfg and not r["failed"])
             if pts:
                 x, y = zip(*pts)
-                ax.plot(x, y, marker="osd^v<>p*h"[k % 10], label=cfg)
+                # colour and marker by configuration, so a panel that lacks
+                # some configurations does not shift the others' colours
+                (handles[cfg],) = ax.plot(x, y, marker="osd^v<>p*h"[k % 10], color=colours[k % len(colours)],
+                                          label=cfg)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels overlap on short ranges
         ax.set_yscale("log")
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel("error")
         ax.set_title(case)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].legend(fontsize=7)
+    # one legend for every configuration, also those the first panel does not run
+    axes[0][0].legend([handles[c] for c in configs if c in handles], [c for c in configs if c in handles], fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "pareto.png", dpi=110)
     plt.close(fig)
