@@ -44,7 +44,7 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
 #: Surface-tension models, each with its kernel, on top of the drop builders'
 #: own physics. "csf" keeps the builders' default Wendland C2 at h = 1.6 dx
 #: (the support CSF needs, docs/calibration.md §7); "iif_paper" runs at the
-#: paper's cubic spline, h = 1.3 dx, where its strength is calibrated;
+#: paper's setting, cubic spline at h = 1.3 dx;
 #: "csf/cubic" isolates the kernel from the model; "csf+monaghan_cleary"
 #: changes only the viscous form, which matters for the oscillation's decay.
 SURFACE_TENSION_CONFIGS: Dict[str, Dict[str, Any]] = {
@@ -187,8 +187,11 @@ def _st_mode2(level: int, cfg: Dict[str, Any]):
 
 def _st_mode2_run(sim, periods: float = 3.0, samples_per_period: int = 40) -> Tuple[float, str]:
     """Period error of the damped-cosine fit over ``periods`` theory periods.
-    The note carries the fit's rms residual over its amplitude: near or above
-    1 the signal is not an oscillation and its "period" means nothing."""
+    The note carries the fitted decay rate and the fit's rms residual over its
+    amplitude, because the period alone can look plausible when the drop does
+    not oscillate: an rms near 1 A (no oscillation in the signal) or a decay
+    many times the theory's (an overdamped drop, whose fit is a decaying
+    exponential) means the fitted "period" is not one."""
     from .. import analysis
 
     meta = sim.scene.meta
