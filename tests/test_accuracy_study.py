@@ -6,6 +6,7 @@ import math
 
 import pytest
 
+import dropsph
 from dropsph import cli
 from dropsph.bench import accuracy
 
@@ -72,3 +73,21 @@ def test_laplace_error_separates_csf_from_iif():
     assert not csf["failed"] and not iif["failed"], (csf["failed"], iif["failed"])
     assert csf["error"] < 0.1, csf["note"]
     assert iif["error"] > 0.5, iif["note"]
+
+
+def test_a_guard_stopped_run_keeps_its_cost_and_message(monkeypatch):
+    """A configuration stopped by a stability guard is a result: its row
+    carries the message and the cost of the steps it took, and the table
+    shows both."""
+    def stopped(sim):
+        sim.run(10 * sim.dt)
+        raise dropsph.StabilityError("particle clumping at step 10")
+
+    build = accuracy.CASES["st_laplace"][0]
+    monkeypatch.setitem(accuracy.CASES, "stopped", (build, stopped, "a run a guard stops"))
+    monkeypatch.setitem(accuracy.CASE_CONFIGS, "stopped", ["csf"])
+    row = accuracy.run_one("stopped", "csf", 0, 1)
+    assert row["failed"].startswith("StabilityError: particle clumping"), row
+    assert math.isnan(row["error"]) and row["steps"] > 0 and math.isfinite(row["us_per_particle_step"]), row
+    with pytest.raises(ValueError, match="does not run"):
+        accuracy.run_one("st_laplace", "riemann", 0, 1)
