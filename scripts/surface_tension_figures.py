@@ -36,25 +36,14 @@ def interior_pressure(dim, n, dx, t_end=3.0, **kw):
     for k in range(1, int(4 * t_end) + 1):
         sim.run(k * 0.25 * tc)
         if sim.time >= (t_end - 1.0) * tc - 1e-12:
-            nf = sim.n_fluid
-            x = np.asarray(sim.positions)[:nf]
-            p = np.asarray(sim.pressures)[:nf].copy()
-            if sim.virial_pressures is not None:
-                p += np.asarray(sim.virial_pressures)
-            inside = np.linalg.norm(x - x.mean(axis=0), axis=1) < 0.5 * n * dx
-            ps.append(p[inside].mean())
+            ps.append(analysis.mean_interior_pressure(sim, include_virial=True))
     return float(np.mean(ps))
 
 
 def mode2(n, periods=3, **kw):
     sc = scenes.oscillating_drop(2, 1e-3, 1e-3 / n, **kw)
     sim = dropsph.Simulation(sc)
-    T = sc.meta["period"]
-    ts, qs = [0.0], [analysis.mode2_deformation(sim)]
-    for k in range(1, 40 * periods + 1):
-        sim.run(k * T / 40)
-        ts.append(sim.time)
-        qs.append(analysis.mode2_deformation(sim))
+    ts, qs = analysis.mode2_series(sim, periods)
     return sc.meta, np.array(ts), np.array(qs)
 
 

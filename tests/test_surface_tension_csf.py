@@ -17,7 +17,7 @@ import pytest
 import dropsph
 from dropsph import analysis, scenes
 
-from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
+from dropsph.analysis import fit_damped_cosine, mode2_series
 
 SIGMA = 0.0728
 
@@ -85,11 +85,7 @@ def test_mode2_period(dim, n, periods):
     sc = scenes.oscillating_drop(dim, R, R / n)
     omega, T = sc.meta["omega"], sc.meta["period"]
     sim = dropsph.Simulation(sc)
-    ts, qs = [0.0], [deformation(sim)]
-    for k in range(1, periods * 40 + 1):
-        sim.run(k * T / 40)
-        ts.append(sim.time)
-        qs.append(deformation(sim))
+    ts, qs = mode2_series(sim, periods)
     w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, sc.meta["decay_rate"])
     assert rms < 0.1 * abs(A)
     assert 2 * math.pi / w == pytest.approx(T, rel=0.10), f"omega {w:.1f} vs {omega:.1f} rad/s"
@@ -104,12 +100,7 @@ def test_mode2_decay_rate():
     R = 1e-3
     sc = scenes.oscillating_drop(2, R, R / 12)
     sim = dropsph.Simulation(sc)
-    T = sc.meta["period"]
-    ts, qs = [0.0], [deformation(sim)]
-    for k in range(1, 3 * 40 + 1):
-        sim.run(k * T / 40)
-        ts.append(sim.time)
-        qs.append(deformation(sim))
+    ts, qs = mode2_series(sim, 3)
     w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
     assert g == pytest.approx(sc.meta["decay_rate"], rel=0.30)
 

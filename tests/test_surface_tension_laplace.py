@@ -26,19 +26,6 @@ from dropsph import analysis, scenes
 SIGMA = 0.0728
 
 
-def interior_total_pressure(sim):
-    """Mean of p_EOS + p_vir within R/2 of the centroid: a pairwise force
-    carries part of the stress itself (its virial pressure), so Laplace's
-    law holds for the sum."""
-    nf = sim.n_fluid
-    x = np.asarray(sim.positions)[:nf]
-    p = np.asarray(sim.pressures)[:nf].copy()
-    if sim.virial_pressures is not None:
-        p += np.asarray(sim.virial_pressures)
-    inside = np.linalg.norm(x - x.mean(axis=0), axis=1) < 0.5 * sim.scene.meta["radius"]
-    return float(p[inside].mean())
-
-
 def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.25, **physics):
     physics.setdefault("surface_tension_model", "iif_paper")
     physics.setdefault("smoothing_ratio", 1.3)
@@ -57,7 +44,8 @@ def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.
         nf = sim.n_fluid
         vmax = float(np.linalg.norm(np.asarray(sim.velocities)[:nf], axis=1).max())
         ts.append(sim.time / tc)
-        ps.append(interior_total_pressure(sim))
+        # a pairwise force carries part of the stress: Laplace holds for p_EOS + p_vir
+        ps.append(analysis.mean_interior_pressure(sim, include_virial=True))
         if (ts[-1] >= t_min - 1e-9 and vmax < v_tol) or ts[-1] >= t_max - 1e-9:
             break
     ts, ps = np.array(ts), np.array(ps)

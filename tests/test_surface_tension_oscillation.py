@@ -17,7 +17,7 @@ import pytest
 
 import dropsph
 from dropsph import scenes
-from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
+from dropsph.analysis import fit_damped_cosine, mode2_series
 
 SIGMA = 0.0728
 
@@ -27,15 +27,11 @@ def run_oscillation(n, periods, samples_per_period=40):
     sc = scenes.oscillating_drop(2, R, R / n, surface_tension=SIGMA, surface_tension_model="iif_paper",
                                  kernel="cubic", smoothing_ratio=1.3)
     meta = sc.meta
-    omega, gamma, T = meta["omega"], meta["decay_rate"], meta["period"]
+    omega, gamma = meta["omega"], meta["decay_rate"]
     assert omega == pytest.approx(math.sqrt(6 * SIGMA / (1000.0 * R**3)))
     assert gamma == pytest.approx(4 * (0.01 / 1000.0) / R**2)
     sim = dropsph.Simulation(sc)
-    ts, qs = [0.0], [deformation(sim)]
-    for k in range(1, int(periods * samples_per_period) + 1):
-        sim.run(k * T / samples_per_period)
-        ts.append(sim.time)
-        qs.append(deformation(sim))
+    ts, qs = mode2_series(sim, periods, samples_per_period)
     assert np.all(np.isfinite(qs))
     w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, gamma)
     report = (f"R/dx={n}: omega fit {w:.1f} rad/s vs theory {omega:.1f} ({w / omega - 1:+.1%}); "

@@ -25,7 +25,7 @@ import pytest
 import dropsph
 from dropsph import scenes
 from test_numerics_taylor_green import _report, decay
-from dropsph.analysis import fit_damped_cosine, mode2_deformation as deformation
+from dropsph.analysis import fit_damped_cosine, mode2_series
 
 MU = 1e-3
 RHO = 1000.0
@@ -112,14 +112,10 @@ def test_taylor_green_decay_with_monaghan_cleary():
 def drop_decay(model, n=12, periods=3.0, samples_per_period=40):
     R = 1e-3
     sc = scenes.oscillating_drop(2, R, R / n, viscosity_model=model)
-    omega, gamma, T = sc.meta["omega"], sc.meta["decay_rate"], sc.meta["period"]
+    omega, gamma = sc.meta["omega"], sc.meta["decay_rate"]
     assert gamma == pytest.approx(4 * (0.01 / 1000.0) / R**2)
     sim = dropsph.Simulation(sc)
-    ts, qs = [0.0], [deformation(sim)]
-    for k in range(1, int(periods * samples_per_period) + 1):
-        sim.run(k * T / samples_per_period)
-        ts.append(sim.time)
-        qs.append(deformation(sim))
+    ts, qs = mode2_series(sim, periods, samples_per_period)
     w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, gamma)
     assert rms < 0.1 * abs(A), f"{model}: no clean oscillation, rms {rms / abs(A):.2f} A"
     return g, gamma

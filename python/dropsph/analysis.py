@@ -461,7 +461,8 @@ def front_position(sim: Any) -> float:
     return float(np.asarray(sim.positions)[fl][:, 0].max() + 0.5 * sim.scene.dx)
 
 
-def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, radius: Optional[float] = None) -> float:
+def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, radius: Optional[float] = None,
+                           include_virial: bool = False) -> float:
     """Mean fluid pressure (Pa) within R/2 of the drop centre (docs/theory.md §7.4).
 
     Parameters
@@ -472,10 +473,16 @@ def mean_interior_pressure(sim: Any, centre: Optional[Sequence[float]] = None, r
         Centre in m (default: the fluid's centre of mass).
     radius : float, optional
         Drop radius R in m (default ``meta["radius"]``).
+    include_virial : bool
+        Add the pairwise surface-tension model's virial pressure
+        (``sim.virial_pressures``, when present): such a force carries part
+        of the stress itself, so Laplace's law holds for p_EOS + p_vir.
     """
     fl = np.asarray(sim.kinds) == 0
     x = np.asarray(sim.positions)[fl]
     p = np.asarray(sim.pressures)[fl]
+    if include_virial and sim.virial_pressures is not None:
+        p = p + np.asarray(sim.virial_pressures)
     c = x.mean(axis=0) if centre is None else np.asarray(centre, dtype=float)
     R = sim.scene.meta["radius"] if radius is None else radius
     sel = np.linalg.norm(x - c, axis=1) < 0.5 * R
@@ -500,6 +507,34 @@ def mode2_deformation(sim: Any) -> float:
     m = np.asarray(sim.masses)[fl]
     d = x - (m[:, None] * x).sum(axis=0) / m.sum()
     return float((m * (d[:, 0] ** 2 - d[:, 1] ** 2)).sum() / m.sum())
+
+
+def mode2_series(sim: Any, periods: float, samples_per_period: int = 40) -> Tuple[np.ndarray, np.ndarray]:
+    """Step an oscillating drop and sample its mode-2 deformation.
+
+    Parameters
+    ----------
+    sim : Simulation
+        A drop whose ``scene.meta["period"]`` is the theoretical period T
+        (``scenes.oscillating_drop``).
+    periods : float
+        How many periods T to run.
+    samples_per_period : int
+        Samples per period, taken at k T / samples_per_period.
+
+    Returns
+    -------
+    (t, q) : arrays of float
+        Times in s (the first sample is the starting state) and
+        :func:`mode2_deformation` at each.
+    """
+    T = sim.scene.meta["period"]
+    ts, qs = [sim.time], [mode2_deformation(sim)]
+    for k in range(1, int(periods * samples_per_period) + 1):
+        sim.run(k * T / samples_per_period)
+        ts.append(sim.time)
+        qs.append(mode2_deformation(sim))
+    return np.array(ts), np.array(qs)
 
 
 def fit_damped_cosine(t: Sequence[float], q: Sequence[float], omega0: float, gamma0: float,

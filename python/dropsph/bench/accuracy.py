@@ -196,11 +196,7 @@ def _st_mode2_run(sim, periods: float = 3.0, samples_per_period: int = 40) -> Tu
 
     meta = sim.scene.meta
     T = meta["period"]
-    ts, qs = [0.0], [analysis.mode2_deformation(sim)]
-    for k in range(1, int(periods * samples_per_period) + 1):
-        sim.run(k * T / samples_per_period)
-        ts.append(sim.time)
-        qs.append(analysis.mode2_deformation(sim))
+    ts, qs = analysis.mode2_series(sim, periods, samples_per_period)
     w, g, A, _, _, rms = analysis.fit_damped_cosine(ts, qs, meta["omega"], meta["decay_rate"])
     T_fit = 2 * math.pi / w
     return abs(T_fit / T - 1), (f"T_fit/T {T_fit / T:.3f}, decay {g:.0f} vs {meta['decay_rate']:.0f} 1/s, "
