@@ -80,9 +80,11 @@ def test_fit_contact_angle_accepts_a_simulation():
 _runs: dict = {}
 
 
-def relax_sessile(requested, start, n=12, t_end=5.0):
-    """Angle after t_end capillary times (mean of the fits over the last one)."""
-    key = (requested, start, n, t_end)
+def relax_sessile(requested, start, n=12, t_end=5.0, t_mean=None):
+    """Angle after t_end capillary times: the mean of the fits over the last
+    one, or from t_mean on."""
+    t_mean = t_end - 1.0 if t_mean is None else t_mean
+    key = (requested, start, n, t_end, t_mean)
     if key in _runs:
         return _runs[key]
     dx = R0 / n
@@ -90,22 +92,22 @@ def relax_sessile(requested, start, n=12, t_end=5.0):
     if start != requested:
         geo = scenes.sessile_drop(2, R0, dx, contact_angle=start)
         sc = dropsph.Scene(2, dx, geo.fluid_positions, wall_positions=geo.wall_positions, physics=sc.physics,
+                           kernel=sc.kernel, smoothing_ratio=sc.smoothing_ratio,
                            meta=dict(geo.meta, contact_angle=requested), name="sessile_drop_2d")
     sim = dropsph.Simulation(sc)
     tc = sc.meta["capillary_time"]
-    s_ff, s_fw = sim.iif_strengths
     thetas, error = [], None
     try:
         for k in range(1, int(4 * t_end) + 1):
             sim.run(k * 0.25 * tc)
-            if sim.time >= (t_end - 1.0) * tc * (1 - 1e-9):
+            if sim.time >= t_mean * tc * (1 - 1e-9):
                 thetas.append(fit_contact_angle(sim))
     except (dropsph.StabilityError, dropsph.DivergenceError) as exc:
         error = f"{type(exc).__name__} at t = {sim.time / tc:.2f} tau_cap: {str(exc).splitlines()[0]}"
     nf = sim.n_fluid
     y = np.asarray(sim.positions)[:nf, 1]
     out = dict(theta=float(np.mean(thetas)) if thetas else float("nan"),
-               ratio=s_fw / s_ff if s_ff > 0 else float("nan"), error=error,
+               error=error,
                below_wall=int(np.sum(y < -0.5 * dx)))
     _runs[key] = out
     return out
@@ -119,16 +121,49 @@ def test_sessile_drop_reaches_the_requested_angle(theta):
     assert r["theta"] == pytest.approx(theta, abs=10.0), r
 
 
-@pytest.mark.xfail(strict=True, reason="measured (CSF, Wendland h = 1.6 dx, R/dx = 12): from a common 90 deg start "
-                   "the drop spreading to 60 deg pairs two contact-line particles at 1.40 tau_cap (clumping below "
-                   "0.1 dx); docs/calibration.md §7")
-def test_angle_responds_to_the_wall_strength_from_a_common_start():
-    runs = {t: relax_sessile(t, 90.0) for t in (60.0, 90.0, 120.0)}
-    report = {t: (round(r["ratio"], 4), round(r["theta"], 1), r["error"]) for t, r in runs.items()}
-    assert all(r["error"] is None for r in runs.values()), report
-    by_ratio = sorted(runs.values(), key=lambda r: r["ratio"])
-    assert by_ratio[0]["ratio"] < by_ratio[1]["ratio"] < by_ratio[2]["ratio"]
-    th = [r["theta"] for r in by_ratio]
-    assert th[0] > th[1] > th[2], f"theta must fall as s_fw/s_ff grows: {report}"
-    for t, r in runs.items():
+def test_angle_from_a_common_start():
+    """docs/theory.md §11.6: from the same half disc (90 deg), the drop
+    spreads or retracts to the wall's angle. After the release the cap
+    rocks about its equilibrium (theta from 44 to 65 deg on its way to 60,
+    from 99 to 180 on its way to 120, measured); the angle is the mean of
+    the fits over 10-20 capillary times (measured at R/dx = 12: 54.9, 121.8
+    deg). A wall that imposed no angle would leave 90 deg."""
+    theta = {t: relax_sessile(t, 90.0, t_end=20.0, t_mean=10.0) for t in (60.0, 90.0, 120.0)}
+    report = {t: (round(r["theta"], 1), r["error"]) for t, r in theta.items()}
+    assert all(r["error"] is None and r["below_wall"] == 0 for r in theta.values()), report
+    assert theta[60.0]["theta"] < theta[90.0]["theta"] < theta[120.0]["theta"], report
+    for t, r in theta.items():
         assert r["theta"] == pytest.approx(t, abs=10.0), report
+
+
+def _hemisphere_angle(requested, n=8, t_end=10.0, t_mean=5.0):
+    R0_3d = 1e-3
+    dx = R0_3d / n
+    sc = scenes.sessile_drop(3, R0_3d, dx, contact_angle=requested)
+    geo = scenes.sessile_drop(3, R0_3d, dx, contact_angle=90.0)
+    sc = dropsph.Scene(3, dx, geo.fluid_positions, wall_positions=geo.wall_positions, physics=sc.physics,
+                       kernel=sc.kernel, smoothing_ratio=sc.smoothing_ratio,
+                       meta=dict(geo.meta, contact_angle=requested), name="sessile_drop_3d")
+    sim = dropsph.Simulation(sc)
+    tc = sc.meta["capillary_time"]
+    thetas = []
+    for k in range(1, int(4 * t_end) + 1):
+        sim.run(k * 0.25 * tc)
+        if sim.time >= t_mean * tc * (1 - 1e-9):
+            thetas.append(fit_contact_angle(sim))
+    return float(np.mean(thetas))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("theta", [
+    60.0,
+    pytest.param(120.0, marks=pytest.mark.xfail(strict=True, reason=(
+        "measured (3D, R/dx = 8, 2026-12-16): from the hemisphere the cap retracts to 137 deg at 1.25 tau_cap, "
+        "then spreads into a flat film (fitted 5-44 deg at 4-5.5 tau_cap) and the fit fails (180 deg) from "
+        "5.75 tau_cap; mean 156.6 deg over 5-10 tau_cap"))),
+])
+def test_hemisphere_reaches_the_requested_angle(theta):
+    """The 3D common start: a hemisphere on a 60 or 120 deg wall, the mean
+    fitted angle over 5-10 capillary times within 10 deg (measured 52.4 deg
+    for 60)."""
+    assert _hemisphere_angle(theta) == pytest.approx(theta, abs=10.0)

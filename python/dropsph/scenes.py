@@ -778,7 +778,13 @@ def sessile_drop(
     """A drop of area pi R^2 (2D) resting on a wall, no gravity (docs/theory.md §11.6).
 
     It starts as the lattice-filled circular cap of the requested angle and
-    equal area; the wall IIF strength follows from ``contact_angle``.
+    equal area. With the default CSF model the angle is imposed on the
+    surface normal at the contact line; with ``"iif_paper"`` the wall
+    strength follows from ``contact_angle``. Particle shifting is on
+    (``shifting=2``): a contact line that moves along the wall disorders the
+    rows beside it, and without shifting a drop spreading from 90 to 60 deg
+    pairs two contact-line particles within 2 capillary times
+    (docs/calibration.md §7).
 
     Parameters
     ----------
@@ -837,7 +843,8 @@ def sessile_drop(
     # within 20 capillary times with gravity on, measured); adhesion comes
     # from s_fw alone
     phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
-                                  contact_angle=contact_angle, gravity=(0.0,) * dim, wall_pressure_floor=0.0),
+                                  contact_angle=contact_angle, gravity=(0.0,) * dim, wall_pressure_floor=0.0,
+                                  shifting=2.0),
                     overrides)
     layers = wall_layers(smoothing_ratio)
     wall_half = half + 4 * radius
