@@ -1,4 +1,4 @@
-"""Issue 6: the accuracy-vs-cost study runs at a tiny size and writes its
+"""The accuracy-vs-cost study runs at a tiny size and writes its
 table and plot; errors fall with resolution where the scheme converges."""
 
 import csv

@@ -1,4 +1,4 @@
-"""Issue 9: every public class, function, method and property of the
+"""Every public class, function, method and property of the
 ``dropsph`` package, and every entry of the ``_core.pyi`` stubs, has a
 numpydoc docstring; callables that take parameters document them in a
 ``Parameters`` section (for a class: in the class or ``__init__``

@@ -1,4 +1,4 @@
-"""Bad input (issue 2, Errors): every case raises dropsph.SceneError (a
+"""Bad input: every case raises dropsph.SceneError (a
 ValueError) naming the field, before any step runs.
 
 Each case is checked at the Python door (``Scene``/``Physics``), and where

@@ -1,6 +1,5 @@
 """Zero-copy, read-only, live numpy views of the core's particle buffers,
-the validating velocity setter, and the pass pipeline's introspection
-(issue 2, Python API)."""
+the validating velocity setter, and the pass pipeline's introspection."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 7: checkpoints store the whole state, restart bitwise, and reject
+"""Checkpoints store the whole state, restart bitwise, and reject
 bad files without a partial load."""
 
 import os

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from dropsph import cli
+from dropsph import cli, impact_report
 
 FILES = ("spread_factor.png", "pressure_probes.png", "snapshots.png", "results.csv", "results.json")
 
@@ -51,7 +51,7 @@ def test_results_csv_time_series(job):
     _, out = job
     with open(out / "results.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert set(cli.CSV_COLUMNS) <= set(rows[0])
+    assert set(impact_report.CSV_COLUMNS) <= set(rows[0])
     wes = {r["we"] for r in rows}
     assert wes == {"483", "760"}
     t = [float(r["t_ms"]) for r in rows if r["we"] == "483"]

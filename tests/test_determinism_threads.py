@@ -1,7 +1,6 @@
 """Determinism: the gather loops sum each particle's neighbours in a fixed
 order, so a run on 1 thread and a run on 2 threads must be bitwise
-identical (issue 2), also with every switch of the Numerics and Surface
-tension issues on (issue 3)."""
+identical, also with every numerics and surface-tension switch on."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 9: every Python snippet of docs/workflows.md runs as written (each
+"""Every Python snippet of docs/workflows.md runs as written (each
 in a fresh interpreter, at the tiny sizes the page uses)."""
 
 import os

@@ -1,4 +1,4 @@
-"""Issue 6: an effect a scene leaves off is not in the pipeline at all, and
+"""An effect a scene leaves off is not in the pipeline at all, and
 turning off an effect the scene does not exercise changes nothing."""
 
 import numpy as np

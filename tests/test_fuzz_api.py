@@ -1,4 +1,4 @@
-"""Issue 7: property-based fuzzing of the Python API. Whatever a user
+"""Property-based fuzzing of the Python API. Whatever a user
 passes, a scene either runs a few steps with finite state or is rejected
 with SceneError/TypeError; nothing crashes the interpreter or hangs."""
 

@@ -1,4 +1,4 @@
-"""Issue 7: hard cases stay stable, or fail with a named error at the last
+"""Hard cases stay stable, or fail with a named error at the last
 good state; never a silent NaN."""
 
 import math
@@ -106,7 +106,7 @@ def _assert_peer_case_held(sim, dt0):
 
 @pytest.mark.parametrize("preset", ["default", "classic"])
 def test_peer_failure_case_runs_to_one_second(preset):
-    # PySPH 1.0b2 blows up near t = 0.49 s at dx = 0.0125 (issue 7); coarse
+    # PySPH 1.0b2 blows up near t = 0.49 s at dx = 0.0125; coarse
     # version (dx = 0.05 m, 800 fluid particles) here, the full resolution
     # under the slow marker
     sim = Simulation(_peer_dam_break(0.05, _peer_physics(preset)))
@@ -271,7 +271,7 @@ def test_sessile_drop_with_gravity_long_run_short_version():
 
 @pytest.mark.slow
 def test_sessile_drop_with_gravity_20_capillary_times():
-    """Long run (issue 7): a drop at rest on the wall, gravity on, for 20
+    """Long run: a drop at rest on the wall, gravity on, for 20
     capillary times: the centre of mass stays within a spacing, no particle
     escapes, nothing crosses the wall, and the interior pressure noise does
     not grow (its std at the end at most twice the one after 2 capillary

@@ -1,4 +1,4 @@
-"""Issue 9: the 3D drop impact (sphere on a square wall patch) runs."""
+"""The 3D drop impact (sphere on a square wall patch) runs."""
 
 import numpy as np
 

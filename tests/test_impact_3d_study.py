@@ -1,4 +1,4 @@
-"""Issue 9: the 3D beta_max study script runs end to end at tiny size and
+"""The 3D beta_max study script runs end to end at tiny size and
 writes its figure and tables (the numbers in docs/validation.md come from a full run)."""
 
 import csv

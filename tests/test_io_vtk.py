@@ -1,4 +1,4 @@
-"""Issue 9: ParaView output (VTK unstructured grid of vertex cells, .pvd series)."""
+"""ParaView output (VTK unstructured grid of vertex cells, .pvd series)."""
 
 import os
 

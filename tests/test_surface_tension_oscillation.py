@@ -1,4 +1,4 @@
-"""Mode-2 oscillation of a 2D drop (issue 4; docs/theory.md §11.3).
+"""Mode-2 oscillation of a 2D drop (docs/theory.md §11.3).
 
 Theory: omega^2 = (n^3 - n) sigma / (rho R^3) = 6 sigma/(rho R^3), amplitude
 decay rate gamma = 4 nu / R^2. The signal is the deformation

@@ -1,4 +1,4 @@
-"""Sessile drops and the contact-angle fit (issue 4; docs/theory.md §7.5, 11.6).
+"""Sessile drops and the contact-angle fit (docs/theory.md §7.5, 11.6).
 
 The angle is measured by ``dropsph.wetting.fit_contact_angle``: a circle
 fitted to the free-surface particles more than 2h above the wall,

@@ -1,4 +1,4 @@
-"""A square drop relaxes to the circle of the same area (issue 4).
+"""A square drop relaxes to the circle of the same area.
 
 Shape: the free-surface particles (outermost in each direction around the
 centroid, ``dropsph.wetting.free_surface_particles``) plus half a spacing

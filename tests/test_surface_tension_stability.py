@@ -1,4 +1,4 @@
-"""A static drop held for many capillary times (issue 4): its area stays
+"""A static drop held for many capillary times: its area stays
 within 1%, no particle leaves it and nothing turns NaN.
 
 Area is the SPH volume sum_i m_i / rho_i (per unit depth in 2D). The drop

@@ -1,4 +1,4 @@
-"""Issue 9: sweeps run on a local Dask cluster and keep failures as rows."""
+"""Sweeps run on a local Dask cluster and keep failures as rows."""
 
 import pytest
 

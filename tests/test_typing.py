@@ -1,4 +1,4 @@
-"""Issue 9: the hand-written stubs match the compiled core, and the examples
+"""The hand-written stubs match the compiled core, and the examples
 type-check under mypy --strict."""
 
 import pathlib

@@ -564,7 +564,7 @@ def run_impact(
         physics=scene.physics.to_dict(), physics_overrides=applied, error=error,
     )
     if out is not None:
-        from .cli import write_outputs
+        from .impact_report import write_outputs
 
         write_outputs([result], out)
     return result
