@@ -92,9 +92,10 @@ def test_mode2_period(dim, n, periods):
 
 
 @pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
-                   "(2D, R/dx = 12, Wendland h = 1.6 dx; 3D at R/dx = 8: -3.4 against 50 1/s). "
-                   "viscosity_model='monaghan_cleary' gives 14.3 1/s (21.5 at R/dx = 25); a sweep over mu gives "
-                   "decay = -12 1/s + 0.65 x theory, so the CSF feeds the mode about 12 1/s "
+                   "(2D, R/dx = 12, Wendland h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). "
+                   "With viscosity_model='monaghan_cleary': 14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; "
+                   "24.5 at R/dx = 24 and c0 = 20; over mu = 0.005-0.02 Pa s the decay is 0.64 x theory - 10.8 1/s. "
+                   "The CSF's force direction and curvature carry-out change it by < 2 1/s "
                    "(docs/calibration.md §7)")
 def test_mode2_decay_rate():
     R = 1e-3
