@@ -275,7 +275,8 @@ def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
 
 @pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): on a 90 deg wall spreading stops at "
                    "D* = 3.8-4.0 by t* = 3.5, then the 4-particle film ruptures at its centre into two blobs that "
-                   "do not retract (D* 4.0 at t* = 10); docs/calibration.md §7")
+                   "do not retract (D* 4.0 at t* = 10); with the Wendland kernel at h = 1.6 dx the film holds but "
+                   "recoils only to 0.87 beta_max (3.28 -> 2.85) by t* = 10; docs/calibration.md §7")
 def test_low_we_impact_recoils_on_a_neutral_wall():
     """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max before t* = 10."""
     s = _impact(90.0, 10.0)
