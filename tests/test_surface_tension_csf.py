@@ -224,8 +224,9 @@ def _impact_series(theta, t_end):
     """We 10 water drop, D/dx = 20, c0 = 10 m/s, CSF with particle shifting
     (without shifting the lamella rim pairs its particles by t* = 1.6).
     Returns t*, D* of the main liquid (clusters of at least 10% of the
-    particles, so that single particles left on the wall do not count) and
-    the lowest main-liquid height above the wall in h."""
+    particles, so that single particles left on the wall do not count), the
+    lowest main-liquid height above the wall in h, and the share of the
+    particles in the largest cluster."""
     sc = scenes.drop_impact(we=10, resolution=20, contact_angle=theta, sound_speed=10.0,
                             surface_tension_model="csf", shifting=2.0)
     sim = dropsph.Simulation(sc)
@@ -239,7 +240,7 @@ def _impact_series(theta, t_end):
         main = (np.bincount(labels) >= 0.1 * nf)[labels]
         band = main & (x[:, -1] < 1.5 * dx)
         d = (x[band, 0].max() - x[band, 0].min() + dx) / D if band.any() else 0.0
-        rows.append((0.5 * k, d, x[main, -1].min() / h))
+        rows.append((0.5 * k, d, x[main, -1].min() / h, np.bincount(labels).max() / nf))
     return np.array(rows)
 
 
@@ -278,9 +279,13 @@ def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
                    "do not retract (D* 4.0 at t* = 10); with the Wendland kernel at h = 1.6 dx the film holds but "
                    "recoils only to 0.87 beta_max (3.28 -> 2.85) by t* = 10; docs/calibration.md §7")
 def test_low_we_impact_recoils_on_a_neutral_wall():
-    """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max before t* = 10."""
+    """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max
+    before t* = 10, and the drop stays one piece (its largest cluster holds
+    at least 90% of the particles); two halves of a ruptured film that
+    retract apart are not a recoil."""
     s = _impact(90.0, 10.0)
     t, d = s[:, 0], s[:, 1]
+    assert np.all(s[:, 3] >= 0.9), list(zip(t, s[:, 3].round(2)))
     k = int(np.argmax(d))
     later = (t > t[k]) & (t < 10.0)
     assert later.any() and d[later].min() < 0.85 * d[k]
