@@ -61,19 +61,44 @@ def test_fast_impacts_to_t3_long(case):
     assert np.asarray(sim.positions)[fl][:, 1].min() > -0.5 * sim.scene.dx
 
 
+def _energy_cell(res, name):
+    # measured with the defaults (XSPH 0.3), energy change at t* = 3 in % of
+    # the impact kinetic energy (docs/validation.md)
+    gains = {(24, "we2000"): "+18.6", (40, "we2000"): "+2.7", (60, "we2000"): "+4.2", (60, "10m/s"): "+1.7"}
+    marks = [] if res == 16 else [pytest.mark.slow]
+    if (res, name) in gains:
+        marks.append(pytest.mark.xfail(strict=True, reason=(
+            f"measured: {gains[res, name]}% at D/dx {res}; XSPH moves particles off their velocity, so the IIF pair "
+            "potential changes without the matching work; without XSPH every cell holds within 0.3% but the contact "
+            "band opens and We 760 falls behind We 483 at t* = 1 (docs/validation.md)")))
+    return marks
+
+
+_ENERGY_GRID = [pytest.param(res, case, id=f"D/dx{res}-{name}", marks=_energy_cell(res, name))
+                for res in (16, 24, 40, 60) for name, case in (("we2000", dict(we=2000.0)), ("10m/s", dict(speed=10.0)))]
+
+
+@pytest.mark.parametrize("resolution, case", _ENERGY_GRID)
+def test_fast_impacts_hold_their_energy_with_the_defaults(resolution, case):
+    """docs/theory.md §11.8: with the drop-impact defaults the total energy
+    (kinetic + internal + gravitational + IIF) at t* = 3 stays within 1% of
+    the impact kinetic energy."""
+    sim, masses, e0 = _run_impact(t_star=3.0, resolution=resolution, energy=True, **case)
+    fl = sim.fluid()
+    ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
+    assert abs(sim.total_energy() - e0) <= 0.01 * ke0, (sim.total_energy() - e0) / ke0
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("case", [dict(we=2000.0), dict(speed=10.0)], ids=["we2000", "10m/s"])
 def test_fast_impacts_to_t3_hold_their_energy_without_xsph(case):
     """Energy to t* = 3 at D/dx = 40 with the defaults except XSPH (docs/theory.md
-    §11.8 states energy conservation for epsilon = 0): XSPH moves particles
-    with a smoothed velocity, so the IIF pair potential changes without the
-    matching work (measured with XSPH 0.3: +2.6% of the impact kinetic
-    energy at We 2000, +0.9% at 10 m/s; without it within 0.1%; see
-    test_numerics_conservation's XSPH-IIF blob and docs/validation.md)."""
+    §11.8 states energy conservation for epsilon = 0): within 1% of the
+    impact kinetic energy (measured -0.05% at We 2000, +0.10% at 10 m/s)."""
     sim, masses, e0 = _run_impact(t_star=3.0, resolution=40, energy=True, xsph=0.0, **case)
     fl = sim.fluid()
     ke0 = 0.5 * float(np.sum(masses[fl])) * sim.scene.meta["speed"] ** 2
-    assert sim.total_energy() <= e0 + 0.005 * ke0, (sim.total_energy() - e0) / ke0
+    assert abs(sim.total_energy() - e0) <= 0.01 * ke0, (sim.total_energy() - e0) / ke0
 
 
 def _peer_dam_break(dx, physics):
