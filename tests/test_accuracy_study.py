@@ -25,9 +25,9 @@ def test_study_writes_table_and_plot(tmp_path):
     assert "| config |" in (tmp_path / "accuracy.md").read_text()
 
 
-@pytest.mark.xfail(strict=False, reason="known (docs/validation.md, open): the Riemann hydrostatic L2 error at t = 5 sqrt(H/g) "
-                   "rises with resolution, 0.19%, 0.32%, 0.35% at H/10, H/15, H/20 (a pressure deficit growing with "
-                   "the step count, also after a damped settling phase); classic WCSPH converges (1.2% -> 0.53%)")
+@pytest.mark.xfail(strict=True, reason="known (docs/validation.md, open): the Riemann hydrostatic L2 error at t = 5 sqrt(H/g) "
+                   "rises with resolution, 0.189%, 0.321%, 0.352% at H/10, H/15, H/20 (measured 2026-12-16; a pressure "
+                   "deficit growing with the step count); classic WCSPH converges (1.2% -> 0.53%)")
 def test_hydrostatic_error_falls_with_resolution():
     coarse = accuracy.run_one("hydrostatic", "riemann", 0, 1)
     fine = accuracy.run_one("hydrostatic", "riemann", 2, 1)
