@@ -16,9 +16,18 @@ use crate::pipeline::{Context, Matrix, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
-/// Guard thresholds of docs/theory.md §6.2.
-const BLEND_LO: f64 = 0.2;
-const BLEND_HI: f64 = 0.4;
+/// Guard thresholds of docs/theory.md §6.2. The blend ends (L = I) at the
+/// free surface, not only at corners: the momentum sum (p_i + p_j) L grad W
+/// has no zeroth-order consistency where the support is truncated, and a
+/// surface particle's full correction (about 2 along the normal) doubles the
+/// pull of a negative surface pressure towards its inner neighbours, which
+/// pairs the lamella tip of a drop impact and the surge toe of a dam break
+/// (docs/validation.md). On a lattice a flat free-surface layer has
+/// d_hat = 0.59-0.63 and the layer below it 0.86-0.95 (cubic spline and
+/// Wendland C2, h = 1.3-1.6 dx), so 0.7 / 0.85 leaves the surface layer
+/// uncorrected and corrects the second layer inwards in full.
+const BLEND_LO: f64 = 0.7;
+const BLEND_HI: f64 = 0.85;
 const MAX_INVERSE_NORM: f64 = 6.0;
 
 /// Minimum neighbour count for a trusted correction (2D: 6, 3D: 12).

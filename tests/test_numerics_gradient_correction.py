@@ -59,16 +59,18 @@ def test_degenerate_clouds_blend_every_particle_to_identity(name, points):
         assert np.all(np.isfinite(v))
 
 
-def test_square_patch_blends_its_corners_not_its_flat_surfaces():
-    """A 12 x 12 lattice patch: a flat free surface has M = I/2 (d_hat = 0.5)
-    and keeps the full correction; a 90-degree corner has d_hat = 0.19 and is
-    blended (6.2). So a handful of particles at and next to the four
-    corners is blended, not the 40 on the edges."""
+def test_square_patch_blends_its_free_surface_not_its_interior():
+    """A 12 x 12 lattice patch: the free-surface layer (d_hat = 0.63 on the
+    flat edges, less at the corners) is blended to L = I, because the
+    momentum sum has no zeroth-order consistency there and a full correction
+    pairs negative-pressure surface particles; the layer below (d_hat = 0.95)
+    and the interior keep the full correction (6.2). So exactly the 44
+    perimeter particles are blended."""
     pts = lattice_block([0.0, 0.0], [12 * DX, 12 * DX], DX)
     sim = dropsph.Simulation(scene(pts, gravity=(0.0, 0.0)))
     sim.step(1)
     n = blended(sim)
-    assert 4 <= n <= 16, f"{n} blended particles"
+    assert n == 4 * 12 - 4, f"{n} blended particles"
 
 
 def test_periodic_lattice_blends_nothing():
