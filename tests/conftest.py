@@ -40,7 +40,8 @@ def run_dam_break(resolution: int = 20, **physics) -> dict:
     ``analysis.front_position``, i.e. max x + dx/2), ``Z_max`` (max x / a),
     ``Z_mm``/``Z_max_mm`` at the Martin & Moyce times, ``min_y``/``min_x``
     (lowest and leftmost fluid position over the run, m), ``dx`` and the
-    masses before and after, and ``error`` (None, or the message of a
+    masses before and after, ``min_pair_dx`` (the closest fluid pair over the
+    run, in dx) and ``error`` (None, or the message of a
     StabilityError/DivergenceError that stopped the run; the series then end
     there and unreached Martin & Moyce points are NaN). Results are cached per argument set, so several
     tests can assert on one run."""
@@ -77,7 +78,8 @@ def run_dam_break(resolution: int = 20, **physics) -> dict:
     z_mm = np.array([Z[i[0]] if len(i) else np.nan for i in reached])
     zmax_mm = np.array([Zmax[i[0]] if len(i) else np.nan for i in reached])
     out = dict(T=T, Z=Z, Z_max=Zmax, Z_mm=z_mm, Z_max_mm=zmax_mm, min_y=min_y, min_x=min_x, dx=dx,
-               masses0=masses0, masses1=np.array(sim.masses), steps=sim.steps, physics=physics, error=error)
+               masses0=masses0, masses1=np.array(sim.masses), steps=sim.steps, physics=physics, error=error,
+               min_pair_dx=sim.diagnostics()["min_pair_distance_dx"])
     _dam_cache[key] = out
     return out
 

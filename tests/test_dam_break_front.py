@@ -80,9 +80,9 @@ def test_classic_dam_break_no_fluid_crosses_a_wall_surface_and_mass_exact(dam_br
     approach, so it shows whether the walls suck: before the wall pressure
     was floored at p(rho0) (walls.rs), the free-surface particle at the top
     of the left wall crept 0.30 dx (a/20) to 0.43 dx (a/40) past the wall
-    surface while sliding down it. With the floor it stays within 0.005 dx
-    (a/20) and 0.06 dx (a/40) of it; 0.1 dx allows for the discrete first
-    contact of the surge toe."""
+    surface while sliding down it. With the floor and the builder's
+    particle shifting it stays 0.07 dx (a/20) and 0.08 dx (a/40) inside;
+    -0.1 dx allows for the discrete first contact of the surge toe."""
     r = dam_break(20, **CLASSIC)
     assert r["error"] is None, r["error"]
     assert r["min_x"] > -0.1 * r["dx"], f"leftmost fluid x = {r['min_x'] / r['dx']:.3f} dx"

@@ -35,26 +35,20 @@ EARLY_T, EARLY_TOL, LATE_TOL = 1.9, 0.15, 0.10
 #: §11.5: Z at a/30 and a/40 within 3 % of each other.
 CONVERGENCE_TOL = 0.03
 
-#: Configurations that do not meet the criterion, with what was measured
-#: (2026-12-16, tests/conftest.py run_dam_break). Keyed by (variant, dx = a/n).
-KNOWN = {
-    ("shepard_every_20", 20): "stops with particle clumping at T = 3.347 (step 4357, 0.100 dx) just before the "
-                              "last Martin & Moyce point; the front is within +12.5% before and +7.1% after T = 1.9",
-    ("gradient_correction", 20): "stops with particle clumping in the surge toe at T = 2.516 (step 3258, 0.100 dx); "
-                                 "+9.8% before and +6.2% after T = 1.9 until then",
-    ("gradient_correction", 30): "stops with particle clumping at T = 2.117 (step 4093, 0.099 dx)",
-}
-#: At a/40 every Riemann configuration stops with particle clumping, so the
-#: convergence check cannot be made (measured 2026-12-16).
+#: Configurations that do not meet the criterion at a/30 and a/40, with what
+#: was measured (2026-12-16, tests/conftest.py run_dam_break, the builder's
+#: particle shifting A = 2 on). Every run reaches T = 3.4 without a stability
+#: error and a/30 is within the bands; at a/40 the low-dissipation Riemann
+#: front leads by slightly more than 10 % at T = 1.997, the first point of
+#: the 10 % band (a/30 -> a/40 agree within 1.5 %, so this is the converged
+#: front, not noise).
 KNOWN_A40 = {
-    "riemann": "a/40 stops with particle clumping at T = 1.887 (step 4849, ids 70 and 71, the free-surface corner "
-               "at the left wall, x = 2 dx, y = 58 dx, p = -80 Pa); a/30 is within +14.1% before and +9.6% after "
-               "T = 1.9",
-    "shepard_every_20": "a/40 stops with particle clumping at T = 1.900 (step 4883, ids 70 and 71, as the default); "
-                        "a/30 is within +13.6% / +8.5%",
-    "gradient_correction": "a/30 stops with particle clumping at T = 2.117 (step 4093) and a/40 at T = 1.205 "
-                           "(step 3065)",
-    "xsph_0.3": "a/40 stops with particle clumping at T = 2.069 (step 5327); a/30 is within +14.3% / +8.3%",
+    "riemann": "a/40 leads Martin & Moyce by +10.4% at T = 1.997 (band 10%; +11.4%, +14.7% before, +8.2%, +5.7% "
+               "after); a/30 +9.6% there",
+    "shepard_every_20": "a/40 leads by +10.2% at T = 1.997 (band 10%); a/30 +9.6%",
+    "gradient_correction": "a/40 leads by +15.1% at T = 1.219 (band 15%) and +10.7% at T = 1.997 (band 10%); "
+                           "a/30 +13.5% and +9.5%",
+    "xsph_0.3": "a/40 leads by +10.5% at T = 1.997 (band 10%); a/30 +9.1%",
 }
 
 
@@ -78,25 +72,15 @@ def criterion_failures(r: dict) -> list:
     return bad
 
 
-def _known(request, variant, resolution):
-    reason = KNOWN.get((variant, resolution))
-    if reason:
-        # a marker, not pytest.xfail(): the run and the assertion still
-        # happen, so a fix shows as a strict XPASS failure
-        request.applymarker(pytest.mark.xfail(strict=True, reason=f"known (docs/validation.md, open): {reason}"))
-
-
-def test_dam_break_front_meets_the_criterion_with_each_switch(dam_break, variant, request):
-    _known(request, variant, 20)
+def test_dam_break_front_meets_the_criterion_with_each_switch(dam_break, variant):
     r = dam_break(20, **VARIANTS[variant])
     assert not criterion_failures(r), dam_front_report(r) + "\n" + "\n".join(criterion_failures(r))
+    # no pairing: the closest pair stays above the guard's warning level
+    # (docs/theory.md §12), so the run is healthy, not only unstopped
+    assert r["min_pair_dx"] >= 0.4, f"closest fluid pair {r['min_pair_dx']:.3f} dx"
 
 
-def test_dam_break_ritter_limit_penetration_and_mass_with_each_switch(dam_break, variant, request):
-    if variant == "classic":
-        request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "known (docs/validation.md, open): classic WCSPH lets fluid cross the floor surface by 0.0043 dx at "
-            "a/20 (measured 2026-12-16; the penetration guard allows 0.5 dx)")))
+def test_dam_break_ritter_limit_penetration_and_mass_with_each_switch(dam_break, variant):
     r = dam_break(20, **VARIANTS[variant])
     T, Z = r["T"], r["Z"]
     # front speed over windows of 0.5 in T (see test_dam_break_front.py) below
@@ -115,6 +99,8 @@ def test_dam_break_front_meets_the_criterion_and_converges(dam_break, variant, r
     """§11.5 in full: the bands at a/30 and a/40, and Z at a/30 and a/40
     within 3 % at every Martin & Moyce time."""
     if variant in KNOWN_A40:
+        # a marker, not pytest.xfail(): the runs and the assertion still
+        # happen, so a fix shows as a strict XPASS failure
         request.applymarker(pytest.mark.xfail(strict=True, reason=f"known (docs/validation.md, open): {KNOWN_A40[variant]}"))
     r30 = dam_break(30, **VARIANTS[variant])
     r40 = dam_break(40, **VARIANTS[variant])

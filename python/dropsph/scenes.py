@@ -228,7 +228,13 @@ def dam_break(
     physics : Physics, optional
         Default: Riemann (limited), c0 = 20 sqrt(2 g a), Monaghan
         artificial pressure 0.2 (without it the thin surge toe clumps into
-        pairs closer than 0.1 dx, which the stability guard rejects).
+        pairs closer than 0.1 dx, which the stability guard rejects), and
+        particle shifting A = 2 (``shifting=0`` turns it off): the
+        artificial pressure scales with |p| and vanishes where p ~ 0, so
+        without shifting free-surface particles of the surge sheet and of
+        the column's top corner at the left wall pair up (0.2 dx at a/20
+        at T = 3.3; below 0.1 dx at a/40 at T = 1.89, which stops the run;
+        docs/validation.md).
     """
     _check_dim(dim)
     a = column_width
@@ -238,7 +244,8 @@ def dam_break(
     _check_positive(column_width=a, column_height=column_height, tank_length=tank_length, dx=dx)
     g = STANDARD_GRAVITY
     c0 = 20 * math.sqrt(2 * g * a)
-    phys = _physics(physics, dict(formulation="riemann", sound_speed=c0, tensile_correction=0.2), overrides)
+    phys = _physics(physics, dict(formulation="riemann", sound_speed=c0, tensile_correction=0.2, shifting=2.0),
+                    overrides)
     if dim == 2:
         fluid = lattice_block([0, 0], [a, column_height], dx)
         walls = tank_walls(2, [0, 0], [tank_length, column_height + 0.5 * a], dx, wall_layers(smoothing_ratio))
