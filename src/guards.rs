@@ -101,6 +101,17 @@ pub fn flat_wall_sum<const D: usize>(kernel: &crate::kernel::Kernel, dx: f64, de
     best
 }
 
+/// `value` with as many decimals (at least `min_decimals`) as it takes to
+/// differ visibly from `threshold`, so that a warning never reads
+/// "0.400 dx apart (warning below 0.4 dx)".
+pub fn past(value: f64, threshold: f64, min_decimals: usize) -> String {
+    let mut d = min_decimals;
+    while d < 12 && format!("{value:.d$}").parse::<f64>().ok() == format!("{threshold:.d$}").parse::<f64>().ok() {
+        d += 1;
+    }
+    format!("{value:.d$}")
+}
+
 /// Run all guards on the state after a step.
 pub fn check<const D: usize>(
     ctx: &Context<D>,
@@ -184,10 +195,10 @@ pub fn check<const D: usize>(
             retry: Default::default(),
             step,
             message: format!(
-                "density of particle id {} deviates {:.1}% from rest (limit {:.0}%); the weakly \
+                "density of particle id {} deviates {}% from rest (limit {:.0}%); the weakly \
                  compressible assumption fails: raise the sound speed",
                 p.ids[imax],
-                100.0 * cmax,
+                past(100.0 * cmax, 100.0 * limits.compression_error, 1),
                 100.0 * limits.compression_error
             ),
         });
@@ -198,9 +209,9 @@ pub fn check<const D: usize>(
             hazard: "compression",
             step,
             message: format!(
-                "density of particle id {} deviates {:.1}% from rest (warning above {:.0}%)",
+                "density of particle id {} deviates {}% from rest (warning above {:.0}%)",
                 p.ids[imax],
-                100.0 * cmax,
+                past(100.0 * cmax, 100.0 * limits.compression_warn, 1),
                 100.0 * limits.compression_warn
             ),
         });
@@ -238,12 +249,13 @@ pub fn check<const D: usize>(
             if counters.min_pair_distance == 0.0 { rel } else { counters.min_pair_distance.min(rel) };
         let ids = format!("{} and {}", p.ids[pair.0], p.ids[pair.1]);
         if rel < limits.pair_distance_error {
+            let shown = past(rel, limits.pair_distance_error, 3);
             return Err(SimError::Stability {
                 hazard: "particle clumping".into(),
                 retry: Default::default(),
                 step,
                 message: format!(
-                    "particles {ids} are {rel:.3} dx apart (error below {} dx): tensile instability \
+                    "particles {ids} are {shown} dx apart (error below {} dx): tensile instability \
                      or pairing; try the Wendland kernel, the Riemann formulation or a higher sound speed",
                     limits.pair_distance_error
                 ),
@@ -255,7 +267,8 @@ pub fn check<const D: usize>(
                 hazard: "pair distance",
                 step,
                 message: format!(
-                    "particles {ids} are {rel:.3} dx apart (warning below {} dx)",
+                    "particles {ids} are {} dx apart (warning below {} dx)",
+                    past(rel, limits.pair_distance_warn, 3),
                     limits.pair_distance_warn
                 ),
             });
@@ -268,6 +281,17 @@ pub fn check<const D: usize>(
 mod tests {
     use super::*;
     use crate::kernel::{Kernel, KernelKind};
+
+    /// Warning values are printed with enough digits to differ from the
+    /// threshold they crossed.
+    #[test]
+    fn past_shows_enough_digits() {
+        assert_eq!(past(0.39991, 0.4, 3), "0.3999");
+        assert_eq!(past(0.0999, 0.1, 3), "0.0999");
+        assert_eq!(past(0.25, 0.4, 3), "0.250");
+        assert_eq!(past(5.04, 5.0, 1), "5.04");
+        assert_eq!(past(30.7, 30.0, 1), "30.7");
+    }
 
     /// The penetration threshold separates a particle in its normal place
     /// (dx/2 above the surface), and one in a 90-degree corner, from one

@@ -29,7 +29,9 @@ def scenes(draw):
     if draw(st.booleans()) and x.size:
         x.flat[draw(st.integers(0, x.size - 1))] = draw(finite_or_not)
     try:
-        x = x.astype(dtype)
+        # NaN or inf cast to int is part of the garbage drawn, not a finding
+        with np.errstate(invalid="ignore", over="ignore"):
+            x = x.astype(dtype)
     except (TypeError, ValueError):
         pass
     dx = draw(st.one_of(st.floats(-0.1, 0.1), st.just(0.01), numbers))

@@ -359,8 +359,10 @@ def test_coincident_pair_is_skipped_counted_and_warned():
     x = np.vstack([x, x[10] + [1e-8 * 1.3 * dx, 0.0]])
     sim = Simulation(Scene(2, dx, x, physics=Physics(sound_speed=10.0, gravity=(0.0, 0.0))))
     sim.set_guard_limits(pair_distance_error=0.0)
-    with pytest.warns(dropsph.StabilityWarning, match="closer than 1e-6 h"):
-        sim.step(3)
+    # the coincident pair is also a pair at 0 dx, below the 0.4 dx warning
+    with pytest.warns(dropsph.StabilityWarning, match=r"0\.000 dx apart"):
+        with pytest.warns(dropsph.StabilityWarning, match="closer than 1e-6 h"):
+            sim.step(3)
     assert _finite(sim) and sim.steps == 3
     assert sim.diagnostics()["coincident_pairs"] >= 3
 

@@ -9,6 +9,7 @@ free surface drift < dx/2 and no fluid particle below the wall surface.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -53,16 +54,42 @@ def _check_2d(err, drift, depth):
     assert err["below_wall"] == 0, report
 
 
-def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure():
+@pytest.fixture(scope="module")
+def settled_2d():
+    """The 2D H/20 tank after 20 sqrt(H/g), with the pair-distance warnings
+    it raised (recorded for test_still_water_keeps_its_particles_apart, not
+    left in the log)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", dropsph.StabilityWarning)
+        sim, err, drift = _settle(2, 0.2, 0.1, 0.1 / 20, 20)
+    pairs = [str(w.message) for w in caught if issubclass(w.category, dropsph.StabilityWarning)]
+    for w in caught:
+        if not issubclass(w.category, dropsph.StabilityWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return sim, err, drift, pairs
+
+
+def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure(settled_2d):
     """2D tank 2H x H at coarse dx = H/20 (800 fluid particles), run for the
     full t = 20 sqrt(H/g) of docs/theory.md §11.1 (about 17 700 steps, some 15-30 s
     on one core): the start-up acoustic transient (period 4H/c0 = 0.03
     sqrt(H/g)) is damped by the builder's Morris viscosity (Re_gH = 100)
     long before, and any slow drift of the well-balanced scheme has time to
     show. The spec's dx = H/40 is the slow test below."""
-    depth = 0.1
-    sim, err, drift = _settle(2, 2 * depth, depth, depth / 20, 20)
-    _check_2d(err, drift, depth)
+    sim, err, drift, _ = settled_2d
+    _check_2d(err, drift, 0.1)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known (docs/validation.md, open): in the H/20 tank of the test above the particles of still water pair up "
+    "slowly: the closest pair, in the bulk 4-9 dx above the floor, passes below the guard's 0.4 dx warning at step "
+    "14924 (t = 17 sqrt(H/g)) and reaches 0.336 dx at t = 20 sqrt(H/g) (2737 warned steps; measured 2026-12-16). "
+    "Particle shifting A = 2 keeps it at 0.483 dx but raises the L2 error from 0.77% to 1.28% and the noise from "
+    "0.20% to 0.69%, so it is not the fix; it goes with the slow density drift of the open hydrostatic item"))
+def test_still_water_keeps_its_particles_apart(settled_2d):
+    sim, _, _, pair_warnings = settled_2d
+    closest = sim.diagnostics()["min_pair_distance_dx"]
+    assert closest >= 0.4 and not pair_warnings, f"closest pair {closest:.3f} dx; {pair_warnings[:1]}"
 
 
 @pytest.mark.slow

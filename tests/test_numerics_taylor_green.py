@@ -20,6 +20,7 @@ import pytest
 
 import dropsph
 from dropsph import scenes
+from dropsph import StabilityWarning
 
 
 def decay(resolution, **physics):
@@ -82,8 +83,10 @@ def test_taylor_green_decay_rate_with_limiter_within_5_percent():
 def test_taylor_green_needs_shifting():
     """Records why the builder shifts: the same run without it decays far
     too fast (measured +130 %), because the square lattice breaks up where
-    the flow strains it."""
-    rate, theory, ts, vmax = decay(25, shifting=0.0)
+    the flow strains it: particles pair up closer than the guard's 0.4 dx
+    warning level, which is part of what this records."""
+    with pytest.warns(StabilityWarning, match=r"dx apart \(warning below 0\.4 dx\)"):
+        rate, theory, ts, vmax = decay(25, shifting=0.0)
     assert rate > 1.5 * theory, _report(rate, theory, ts, vmax)
 
 

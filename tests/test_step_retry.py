@@ -15,15 +15,14 @@ from dropsph import Physics, Scene, Simulation, scenes
 STATE = ("positions", "velocities", "densities", "pressures")
 
 
-def _slab(integrator="midpoint", speed=8.0, sound_speed=40.0, cfl=1.0, n=(12, 6)):
+def _slab(integrator="midpoint", speed=10.5, sound_speed=40.0, cfl=1.0, n=(16, 6)):
     """A water-hammer slab: a block resting on the floor of a tank, moving
-    down at ``speed`` (Mach 0.2 at the defaults), no gravity. At cfl 1 the
+    down at ``speed`` (Mach 0.26 at the defaults), no gravity. At cfl 1 the
     midpoint step over-shoots the compression at the floor past the 30 %
-    guard (measured 35.8 % at step 159); retried down to dt/8 that step
-    passes and the run goes on to 300 steps (peak 29.3 %; a run at cfl 0.5
-    peaks at 17 %). cfl 1 is at the edge of stability, so other slab sizes
-    over-shoot again later (24 x 6 passes without retries, 16 x 6 fails
-    two steps after its retried one): the size is part of the case."""
+    guard (measured 30.1 % at step 19); retried once at dt/2 that step
+    passes and the run goes on to 300 steps (peak 29.4 %; a run at cfl 0.5
+    peaks at 29.5 %). cfl 1 is at the edge of stability, so the size and
+    speed are part of the case (12 x 6 and 24 x 6 pass without retries)."""
     dx = 1e-3
     x = scenes.lattice_block([4 * dx, 0.0], [(4 + n[0]) * dx, n[1] * dx], dx)
     v = np.zeros_like(x)
@@ -111,10 +110,11 @@ def test_reusing_integrators_retry_and_get_further(integrator):
 
 def test_retried_run_is_bitwise_the_same_on_one_and_two_threads(restore_threads):
     # 288 fluid particles, enough for the loops to split over two threads;
-    # this slab is retried at step 255 and stops after its retries at 256
+    # this slab retries (2 retries of 1 step) and stops with particle
+    # clumping at step 121 after its retries
     def run(threads):
         dropsph.set_num_threads(threads)
-        sim = Simulation(_slab(n=(48, 6)))
+        sim = Simulation(_slab(n=(16, 18)))
         try:
             _steps(sim, 300)
             msg = None

@@ -59,6 +59,16 @@ PROBES = ("p1", "p2", "p3")
 IMPACT_OVERRIDES: Dict[str, Any] = dict(tensile_correction=0.2)
 
 
+def _hazard_value(message: str) -> Optional[float]:
+    """How severe a guard warning is, larger is worse: minus the pair
+    distance in dx, or the compression in %; None for other warnings."""
+    m = re.search(r"are ([0-9.]+) dx apart", message)
+    if m:
+        return -float(m.group(1))
+    m = re.search(r"deviates ([0-9.]+)%", message)
+    return float(m.group(1)) if m else None
+
+
 @dataclass
 class ImpactResult:
     """Everything one impact run produced (SI units unless the name says
@@ -355,8 +365,13 @@ class _Recorder:
             if issubclass(w.category, StabilityWarning):
                 msg = str(w.message)
                 kind = re.sub(r"\d+(\.\d+)?", "#", msg.split(": ", 1)[-1])
-                entry = self.stability.setdefault(kind, dict(count=0, first=msg))
+                entry = self.stability.setdefault(kind, dict(count=0, first=msg, worst=msg, worst_value=None))
                 entry["count"] += 1
+                # the first warning says when the hazard began, the worst
+                # how far it went (the closest pair, the largest compression)
+                value = _hazard_value(msg)
+                if value is not None and (entry["worst_value"] is None or value > entry["worst_value"]):
+                    entry["worst"], entry["worst_value"] = msg, value
             else:
                 self.other_warnings.append(w)
         caught.clear()
@@ -365,7 +380,8 @@ class _Recorder:
         for w in self.other_warnings:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         for entry in self.stability.values():
-            warnings.warn(f"We {we:g}: {entry['count']} step(s) with: {entry['first']}", StabilityWarning,
+            worst = f"; worst: {entry['worst']}" if entry["worst"] != entry["first"] else ""
+            warnings.warn(f"We {we:g}: {entry['count']} step(s) with: {entry['first']}{worst}", StabilityWarning,
                           stacklevel=3)
 
     def probe_series(self) -> Any:
