@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dropsph import scenes
+from dropsph import Physics, scenes
 
 from conftest import dam_front_report
 
@@ -109,3 +109,28 @@ def test_dam_break_front_meets_the_criterion_and_converges(dam_break, variant, r
     bad += [f"a/30 vs a/40 at T = {t}: {d:+.1%}" for t, d in zip(scenes.MARTIN_MOYCE[:, 0], diff)
             if not abs(d) <= CONVERGENCE_TOL]
     assert not bad, "\n".join([dam_front_report(r30), dam_front_report(r40), *bad])
+
+
+#: The documented small dam break (column 0.1 x 0.2 m in a 0.5 m tank,
+#: dx = 0.005 = a/20) with the configurations that used to stop with particle
+#: clumping, and every preset (given as ``physics=``, which replaces the
+#: builder's defaults, so shifting is passed with it). Closest pair measured
+#: 2026-12-16: 0.655, 0.521, 0.560, 0.604, 0.634 dx; without shifting the
+#: second stops at T = 3.09 and the classic preset at T = 1.92.
+SMALL = {
+    "classic_alpha_0.05": lambda: dict(formulation="classic", artificial_viscosity=0.05),
+    "riemann_kgc_shepard_xsph": lambda: dict(gradient_correction=True, shepard_every=20, xsph=0.3),
+    **{f"preset_{name}": (lambda name=name: dict(physics=Physics.preset(name, shifting=2.0)))
+       for name in ("default", "paper", "classic")},
+}
+
+
+@pytest.mark.parametrize("config", list(SMALL))
+def test_small_dam_break_runs_to_T_3_4_without_pairing(config):
+    import dropsph
+
+    sc = scenes.dam_break(column_width=0.1, column_height=0.2, tank_length=0.5, dx=0.005, **SMALL[config]())
+    sim = dropsph.Simulation(sc)
+    sim.run(3.4 * sc.meta["time_scale"])  # a StabilityError fails the test
+    closest = sim.diagnostics()["min_pair_distance_dx"]
+    assert closest >= 0.4, f"closest fluid pair {closest:.3f} dx"

@@ -234,7 +234,10 @@ def dam_break(
         without shifting free-surface particles of the surge sheet and of
         the column's top corner at the left wall pair up (0.2 dx at a/20
         at T = 3.3; below 0.1 dx at a/40 at T = 1.89, which stops the run;
-        docs/validation.md).
+        docs/validation.md). A ``physics`` given here replaces all of these,
+        shifting included: with ``Physics.preset("classic")`` and no
+        shifting the small dam break (column 0.1 x 0.2 m, dx = 0.005)
+        clumps at T = 1.92, so pass ``shifting=2`` with a preset.
     """
     _check_dim(dim)
     a = column_width
