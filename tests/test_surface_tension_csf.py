@@ -262,9 +262,6 @@ def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
     assert d[later].min() < 0.85 * d[k], list(zip(t, d.round(2)))
 
 
-@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): the drop beads up and recoils "
-                   "(D* 2.41 -> 0.52) but never leaves the wall: its lowest main-liquid particle stays 0.1-0.4 h "
-                   "above it up to t* = 15; docs/calibration.md §7")
 def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
     """docs/theory.md §11.9: on a 160 deg wall the drop leaves the wall
     (no main-liquid particle within 2h of it) before t* = 15."""
@@ -272,9 +269,6 @@ def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
     assert np.any(s[:, 2] > 2.0)
 
 
-@pytest.mark.xfail(strict=True, reason="measured (CSF + shifting, We 10, D/dx = 20): on a 90 deg wall spreading stops at "
-                   "D* = 3.8-4.0 by t* = 3.5, then the 4-particle film ruptures at its centre into two blobs that "
-                   "do not retract (D* 4.0 at t* = 10); docs/calibration.md §7")
 def test_low_we_impact_recoils_on_a_neutral_wall():
     """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max before t* = 10."""
     s = _impact(90.0, 10.0)
