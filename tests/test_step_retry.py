@@ -203,12 +203,10 @@ def test_max_retries_is_checked(bad):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=dropsph.StabilityError, reason=(
-    "measured: the 10 m/s drop (We 5769) at D/dx = 48 with the defaults (cfl 0.25) still stops at "
-    "contact, step 330, by clumping (a pair at 0.098 dx, 0.099 dx at dt/8): the pair had closed to "
-    "0.1005 dx over the approach, which no retry of one step undoes; cfl 0.15 from the start runs "
-    "through (t* = 0.3, closest pair 0.17 dx)"))
 def test_ten_metre_per_second_impact_at_48_per_diameter():
+    """The 10 m/s drop (We 5769) at D/dx = 48 with the defaults (cfl 0.25)
+    runs through contact to t* = 0.3; a full gradient correction of the
+    free-surface layer makes it clump at contact (docs/validation.md §4)."""
     sigma, rho, D = 0.0728, 1000.0, 4.2e-3
     sc = scenes.drop_impact(we=rho * 10.0**2 * D / sigma, resolution=48, relax_time=2e-4, energy=True)
     sim = Simulation(sc)
@@ -220,3 +218,4 @@ def test_ten_metre_per_second_impact_at_48_per_diameter():
         except dropsph.StabilityError as exc:
             assert exc.retries == 3 and "after 3 retries" in str(exc)
             raise
+    assert all(np.all(np.isfinite(getattr(sim, k))) for k in STATE)
