@@ -144,6 +144,24 @@ impl<const D: usize> FieldCheck<'_, D> {
             Some(i) => Err(self.err(name, pass, i)),
         }
     }
+    /// Check `v[offset + k]` for every k of `subset` (ascending), so the
+    /// first bad particle is the one a check of the whole array would name.
+    pub fn scalar_subset(
+        &self,
+        name: &str,
+        pass: &str,
+        v: &[f64],
+        offset: usize,
+        subset: &[u32],
+    ) -> Result<(), SimError> {
+        let finite =
+            subset.par_iter().with_min_len(crate::MIN_PAR_LEN_CHEAP).all(|&k| v[offset + k as usize].is_finite());
+        if finite {
+            return Ok(());
+        }
+        let k = subset.iter().find(|&&k| !v[offset + k as usize].is_finite()).copied().unwrap_or(0);
+        Err(self.err(name, pass, offset + k as usize))
+    }
     pub fn vector(&self, name: &str, pass: &str, v: &[Vector<D>]) -> Result<(), SimError> {
         match first_non_finite_vec(v) {
             None => Ok(()),

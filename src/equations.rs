@@ -350,7 +350,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         {
             let (p, eos) = (&ctx.particles, &ctx.eos);
             let eps = prm.tensile_correction;
-            packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
+            let pack = |k: usize| {
                 let rho = p.densities[k];
                 let pr = p.pressures[k];
                 let p_rho2 = pr / (rho * rho);
@@ -361,7 +361,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 } else {
                     0.01 * p_rho2
                 };
-                *q = Packed {
+                Packed {
                     x: p.positions[k],
                     v: p.velocities[k],
                     rho,
@@ -370,8 +370,17 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                     m: p.masses[k],
                     p_rho2,
                     tens,
-                };
+                }
+            };
+            packed[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
+                *q = pack(k);
             });
+            // only the active walls can be a fluid particle's neighbour; the
+            // other wall entries are never read
+            for &w in &ctx.neighbours.active_walls {
+                let k = nf + w as usize;
+                packed[k] = pack(k);
+            }
         }
         #[cfg(target_arch = "x86_64")]
         let avx = self.simd && std::arch::is_x86_feature_detected!("avx");

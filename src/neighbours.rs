@@ -270,8 +270,29 @@ pub struct NeighbourLists<const D: usize> {
     pub fluid_fluid: Csr,
     /// fluid i -> wall w (absolute particle indices)
     pub fluid_wall: Csr,
-    /// wall (w - n_fluid) -> fluid f
+    /// Active wall k -> fluid f: row k belongs to wall particle
+    /// `n_fluid + active_walls[k]`.
     pub wall_fluid: Csr,
+    /// The active wall set: wall particles (numbered from 0 in the wall
+    /// range, ascending) that some fluid particle lists, i.e. that lie
+    /// within radius + skin of a fluid particle at the last build. Until the
+    /// next build no fluid particle moves more than skin/2, so every wall
+    /// particle that can enter a fluid sum within the kernel support is in
+    /// it, and the wall passes skip the rest of the wall (in 3D, most of it).
+    pub active_walls: Vec<u32>,
+    /// Wall particles whose state may differ from that of a wall without
+    /// fluid support and that the last build left out of the active set:
+    /// the wall-state pass returns them to that state once.
+    pub released_walls: Vec<u32>,
+    /// Every wall particle counts as active: the full-wall computation the
+    /// active set must reproduce (a switch for tests).
+    pub all_walls_active: bool,
+    /// The state of the walls outside the active set is not known (no build
+    /// yet, or the lists were rebuilt from a restored state): the next build
+    /// releases every wall particle outside its active set.
+    walls_unknown: bool,
+    /// Scratch flags, one per wall particle.
+    wall_listed: Vec<bool>,
 }
 
 impl<const D: usize> NeighbourLists<D> {
@@ -295,6 +316,11 @@ impl<const D: usize> NeighbourLists<D> {
             fluid_fluid: Csr::default(),
             fluid_wall: Csr::default(),
             wall_fluid: Csr::default(),
+            active_walls: Vec::new(),
+            released_walls: Vec::new(),
+            all_walls_active: false,
+            walls_unknown: true,
+            wall_listed: Vec::new(),
         }
     }
 
@@ -334,22 +360,55 @@ impl<const D: usize> NeighbourLists<D> {
     /// the lists, and so every summation order, come out as in the
     /// uninterrupted run).
     pub fn rebuild_from(&mut self, reference: &[Vector<D>], n_fluid: usize) {
+        // the wall states are those of another build (a restored state)
+        self.walls_unknown = true;
         self.reference.clear();
         self.reference.extend_from_slice(reference);
         self.build(n_fluid);
     }
 
     fn build(&mut self, n_fluid: usize) {
-        let positions = &self.reference;
         self.builds += 1;
-        self.fluid_grid.rebuild(positions, 0..n_fluid);
+        self.fluid_grid.rebuild(&self.reference, 0..n_fluid);
         let r = self.radius + self.skin;
-        let (fg, wg) = (&self.fluid_grid, &self.wall_grid);
-        self.fluid_fluid.build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
-        let n_wall = positions.len() - n_fluid;
+        let n_wall = self.reference.len() - n_fluid;
+        {
+            let (positions, fg, wg) = (&self.reference, &self.fluid_grid, &self.wall_grid);
+            self.fluid_fluid.build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
+            if n_wall > 0 {
+                self.fluid_wall.build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
+            }
+        }
         if n_wall > 0 {
-            self.fluid_wall.build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
-            self.wall_fluid.build(n_wall, |w, out| fg.query(positions, &positions[n_fluid + w], r, u32::MAX, out));
+            self.select_active_walls(n_fluid, n_wall);
+            let (positions, fg, active) = (&self.reference, &self.fluid_grid, &self.active_walls);
+            // the relation is symmetric, so these rows are the full wall's
+            // rows of the active walls, in the same order
+            self.wall_fluid.build(active.len(), |k, out| {
+                fg.query(positions, &positions[n_fluid + active[k] as usize], r, u32::MAX, out)
+            });
+        }
+    }
+
+    /// The active wall set of the fluid-wall lists just built, and the wall
+    /// particles it releases.
+    fn select_active_walls(&mut self, n_fluid: usize, n_wall: usize) {
+        let listed = &mut self.wall_listed;
+        listed.clear();
+        listed.resize(n_wall, self.all_walls_active);
+        for q in 0..self.fluid_wall.rows() {
+            for &w in self.fluid_wall.row(q) {
+                listed[w as usize - n_fluid] = true;
+            }
+        }
+        let old = std::mem::take(&mut self.active_walls);
+        self.active_walls = (0..n_wall as u32).filter(|&w| listed[w as usize]).collect();
+        self.released_walls.clear();
+        if self.walls_unknown {
+            self.released_walls.extend((0..n_wall as u32).filter(|&w| !listed[w as usize]));
+            self.walls_unknown = false;
+        } else {
+            self.released_walls.extend(old.into_iter().filter(|&w| !listed[w as usize]));
         }
     }
 
@@ -387,11 +446,21 @@ mod tests {
             got.sort();
             assert_eq!(got, brute(&pos, &dom, i, n_fluid..pos.len(), r), "fluid-wall row {i}");
         }
+        // the active walls' rows are the full wall's; every other wall
+        // particle has no fluid within reach
+        let mut k = 0;
         for w in 0..pos.len() - n_fluid {
-            let mut got = nl.wall_fluid.row(w).to_vec();
-            got.sort();
-            assert_eq!(got, brute(&pos, &dom, n_fluid + w, 0..n_fluid, r), "wall-fluid row {w}");
+            let want = brute(&pos, &dom, n_fluid + w, 0..n_fluid, r);
+            if nl.active_walls.get(k) == Some(&(w as u32)) {
+                let mut got = nl.wall_fluid.row(k).to_vec();
+                got.sort();
+                assert_eq!(got, want, "wall-fluid row {w}");
+                k += 1;
+            } else {
+                assert!(want.is_empty(), "wall {w} has fluid within reach but is not active");
+            }
         }
+        assert_eq!(k, nl.active_walls.len());
     }
 
     fn cloud<const D: usize>(coords: &[f64], snap: bool, cell: f64) -> Vec<Vector<D>> {

@@ -235,7 +235,12 @@ impl<const D: usize> Simulation<D> {
                 (None, true) => f64::NEG_INFINITY,
                 (None, false) => ph.background_pressure,
             };
-            passes.push(Box::new(WallStatePass { no_slip_velocity, pressure_floor }));
+            passes.push(Box::new(WallStatePass {
+                no_slip_velocity,
+                pressure_floor,
+                seen_build: 0,
+                states: Vec::new(),
+            }));
         }
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));
@@ -391,10 +396,16 @@ impl<const D: usize> Simulation<D> {
     fn check_state_inner(&self, pass: &str) -> Result<(), SimError> {
         let p = &self.ctx.particles;
         let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
-        chk.vector("position", pass, &p.positions)?;
-        chk.vector("velocity", pass, &p.velocities)?;
-        chk.scalar("density", pass, &p.densities)?;
-        chk.scalar("pressure", pass, &p.pressures)?;
+        let nf = p.n_fluid;
+        // wall particles never move, and only the active ones change state
+        // (the others keep the finite state of a wall without fluid support)
+        let walls = &self.ctx.neighbours.active_walls;
+        chk.vector("position", pass, &p.positions[..nf])?;
+        chk.vector("velocity", pass, &p.velocities[..nf])?;
+        chk.scalar("density", pass, &p.densities[..nf])?;
+        chk.scalar_subset("density", pass, &p.densities, nf, walls)?;
+        chk.scalar("pressure", pass, &p.pressures[..nf])?;
+        chk.scalar_subset("pressure", pass, &p.pressures, nf, walls)?;
         Ok(())
     }
 
@@ -674,6 +685,19 @@ impl<const D: usize> Simulation<D> {
     pub fn restore_neighbour_reference(&mut self, reference: &[Vector<D>]) {
         let nf = self.ctx.particles.n_fluid;
         self.ctx.neighbours.rebuild_from(reference, nf);
+    }
+
+    /// Switch the active wall set off (every wall particle is extrapolated
+    /// and packed at every evaluation, the reference computation) or back
+    /// on. The lists are rebuilt from the same reference positions, so the
+    /// summation order does not change.
+    pub fn set_active_wall_set(&mut self, on: bool) {
+        self.ctx.neighbours.all_walls_active = !on;
+        let reference = self.ctx.neighbours.reference().to_vec();
+        if !reference.is_empty() {
+            let nf = self.ctx.particles.n_fluid;
+            self.ctx.neighbours.rebuild_from(&reference, nf);
+        }
     }
 
     /// Copy new velocities into the fluid (validated by the caller).

@@ -5,12 +5,17 @@
 //! from its fluid neighbours, including the hydrostatic head, and the
 //! matching density through the inverse EOS. With viscosity and no-slip
 //! walls it also stores the velocity 2 v_w - v^_w that the viscous term sees.
+//!
+//! Only the active wall set (`NeighbourLists::active_walls`, the wall
+//! particles within reach of the fluid until the next list build) is
+//! extrapolated; every other wall particle keeps the state of a wall without
+//! fluid support, which is what the extrapolation would give it.
 
 use crate::diagnostics::Counters;
 use crate::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
-pub struct WallStatePass {
+pub struct WallStatePass<const D: usize> {
     /// Compute the no-slip wall velocity (viscosity on, no-slip walls).
     pub no_slip_velocity: bool,
     /// Lower bound of the wall pressure (Pa). Without IIF: p(rho0), so the
@@ -21,9 +26,13 @@ pub struct WallStatePass {
     /// interior pressure, so the wall mirrors the rest state's tension but
     /// not the extra suction of a receding contact line.
     pub pressure_floor: f64,
+    /// The neighbour build whose released walls were last reset.
+    pub seen_build: u64,
+    /// Scratch: the states of the active walls, in active-set order.
+    pub states: Vec<WallState<D>>,
 }
 
-impl<const D: usize> Pass<D> for WallStatePass {
+impl<const D: usize> Pass<D> for WallStatePass<D> {
     fn name(&self) -> &'static str {
         "wall_state"
     }
@@ -39,24 +48,36 @@ impl<const D: usize> Pass<D> for WallStatePass {
         let kernel = ctx.kernel;
         let eos = ctx.eos;
         let g = ctx.params.gravity;
-        let dom = ctx.neighbours.domain;
-        let list = &ctx.neighbours.wall_fluid;
-        let p = &mut ctx.particles;
-        let (pos, vel) = (&p.positions, &p.velocities);
-        let (rho_all, p_all) = (&mut p.densities, &mut p.pressures);
-        let (rho_f, rho_w) = rho_all.split_at_mut(nf);
-        let (p_f, p_w) = p_all.split_at_mut(nf);
-        let (rho_f, p_f) = (&*rho_f, &*p_f);
-        let w0 = kernel.w(0.0);
+        let nl = &ctx.neighbours;
+        let dom = nl.domain;
         let do_vel = self.no_slip_velocity;
+        let p = &mut ctx.particles;
+        if nl.builds != self.seen_build {
+            // a wall particle that no fluid particle can reach has the state
+            // of a wall without fluid support (below); one that has just
+            // left the active set is returned to it once
+            for &w in &nl.released_walls {
+                let k = nf + w as usize;
+                (p.pressures[k], p.densities[k]) = (0.0, eos.rest_density);
+                if do_vel {
+                    ctx.wall_velocity[w as usize] = crate::particles::Vector::<D>::zeros();
+                }
+            }
+            self.seen_build = nl.builds;
+        }
+        let (pos, vel) = (&p.positions, &p.velocities);
+        let (rho_f, p_f) = (&p.densities[..nf], &p.pressures[..nf]);
+        let w0 = kernel.w(0.0);
         let floor = self.pressure_floor;
-        // (p_w, rho_w, v_tilde, clamped) of wall particle w
-        let state = |w: usize| {
-            let xw = pos[nf + w];
+        // the state of active wall k (wall particle nf + active[k])
+        let active = &nl.active_walls;
+        let list = &nl.wall_fluid;
+        let state = |k: usize| {
+            let xw = pos[nf + active[k] as usize];
             let (mut sw, mut sp) = (0.0, 0.0);
             let mut srx = crate::particles::Vector::<D>::zeros();
             let mut sv = crate::particles::Vector::<D>::zeros();
-            for &f in list.row(w) {
+            for &f in list.row(k) {
                 let f = f as usize;
                 let x_wf = dom.displacement(&xw, &pos[f]);
                 let wgt = kernel.w(x_wf.norm());
@@ -69,7 +90,12 @@ impl<const D: usize> Pass<D> for WallStatePass {
             }
             if sw < 1e-12 * w0 {
                 // no fluid support: p = 0, rho = rho0 (section 12)
-                return (0.0, eos.rest_density, crate::particles::Vector::<D>::zeros(), false);
+                return WallState {
+                    p: 0.0,
+                    rho: eos.rest_density,
+                    v: crate::particles::Vector::<D>::zeros(),
+                    clamped: false,
+                };
             }
             // the wall does not accelerate: a_w = 0. Without IIF the wall
             // never pulls on the fluid: the extrapolation is floored at the
@@ -86,35 +112,34 @@ impl<const D: usize> Pass<D> for WallStatePass {
             let (rw, clamped) = eos.density(pw);
             let pw = if clamped { eos.pressure(rw) } else { pw };
             // 2 v_w - v^_w with v_w = 0
-            (pw, rw, -sv / sw, clamped)
+            WallState { p: pw, rho: rw, v: -sv / sw, clamped }
         };
-        // Performance: each wall particle writes its own state in place in
-        // the parallel loop (it used to collect into a fresh vector every
-        // evaluation and copy it back serially).
-        let clamps: u64 = if do_vel {
-            (p_w, rho_w, &mut ctx.wall_velocity[..])
-                .into_par_iter()
-                .with_min_len(crate::MIN_PAR_LEN)
-                .enumerate()
-                .map(|(w, (pw, rw, vw))| {
-                    let (a, b, v, c) = state(w);
-                    (*pw, *rw, *vw) = (a, b, v);
-                    c as u64
-                })
-                .sum()
-        } else {
-            (p_w, rho_w)
-                .into_par_iter()
-                .with_min_len(crate::MIN_PAR_LEN)
-                .enumerate()
-                .map(|(w, (pw, rw))| {
-                    let (a, b, _, c) = state(w);
-                    (*pw, *rw) = (a, b);
-                    c as u64
-                })
-                .sum()
-        };
+        let mut states = std::mem::take(&mut self.states);
+        (0..active.len()).into_par_iter().with_min_len(crate::MIN_PAR_LEN).map(state).collect_into_vec(&mut states);
+        // the active walls are scattered over the wall range: write back
+        // serially (a few percent of the gather above)
+        let mut clamps = 0u64;
+        for (&w, st) in active.iter().zip(&states) {
+            let k = nf + w as usize;
+            (p.pressures[k], p.densities[k]) = (st.p, st.rho);
+            if do_vel {
+                ctx.wall_velocity[w as usize] = st.v;
+            }
+            clamps += st.clamped as u64;
+        }
+        self.states = states;
         Counters::add(&ctx.counters.eos_clamps, clamps);
         Ok(())
     }
+}
+
+/// The extrapolated state of one wall particle.
+#[derive(Clone, Copy, Debug)]
+pub struct WallState<const D: usize> {
+    p: f64,
+    rho: f64,
+    /// Velocity seen by the no-slip viscous term, 2 v_w - v^_w.
+    v: crate::particles::Vector<D>,
+    /// The inverse EOS clamped the density.
+    clamped: bool,
 }

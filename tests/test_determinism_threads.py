@@ -29,6 +29,8 @@ CASES = {
     "tank_3d_every_switch": lambda: scenes.hydrostatic_tank(
         dim=3, width=0.05, depth=0.05, dx=0.01, xsph=0.3, shepard_every=20, gradient_correction=True,
         energy=True, surface_tension=0.0728),
+    # 3D drop impact: a wall patch mostly out of reach (the active wall set)
+    "drop_impact_3d": lambda: scenes.drop_impact(dim=3, resolution=8, relax=False),
 }
 
 
@@ -49,6 +51,8 @@ def test_one_and_two_threads_are_bitwise_identical(case, restore_threads):
     # 200 steps as the issue asks: enough for the dam-break surge to start
     # and for 10 Shepard re-initialisations and many neighbour-list rebuilds.
     steps = 200 if "3d" not in case else 60
+    if case == "drop_impact_3d":
+        steps = 200  # through the first contact (t* = 0.3)
     one = _run(CASES[case], 1, steps)
     two = _run(CASES[case], 2, steps)
     for name in one:

@@ -286,6 +286,8 @@ class Engine:
         v : ndarray (n_fluid, dim)
             Finite velocities in m/s.
         """
+    def set_active_wall_set(self, on: bool) -> None:
+        """Extrapolate only the wall particles within reach of the fluid (True, the default) or every wall particle (False: the reference computation of the tests)."""
     def timings(self) -> Dict[str, Tuple[float, int]]:
         """``{pass_name: (seconds, calls)}`` accumulated since construction."""
     def reset_timings(self) -> None:

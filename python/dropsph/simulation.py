@@ -292,7 +292,10 @@ class Simulation:
             ``coincident_pairs`` (skipped pairs, cumulative),
             ``gradient_correction_blended`` (last evaluation) and ``_total``,
             ``eos_clamps``, ``dt_criterion``, ``dt_acoustic``,
-            ``fluid_fluid_pairs``, ``fluid_wall_pairs``, ``far_field_frozen``,
+            ``fluid_fluid_pairs``, ``fluid_wall_pairs``, ``active_walls``
+            (wall particles within reach of the fluid until the next
+            neighbour-list build, the only ones the wall passes visit),
+            ``far_field_frozen``,
             ``pressure_noise`` (Pa: std of p minus its Shepard-smoothed
             value, computed on this call), ``max_compression``,
             ``min_pair_distance_dx``, ``compression_warnings``,

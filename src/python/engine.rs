@@ -412,6 +412,13 @@ impl Engine {
         Ok(())
     }
 
+    /// Extrapolate only the wall particles within reach of the fluid (on,
+    /// the default) or every wall particle (off: the reference the tests
+    /// compare the active set with).
+    fn set_active_wall_set(&mut self, on: bool) {
+        with_sim!(&mut self.inner, s => s.set_active_wall_set(on))
+    }
+
     /// {pass_name: (seconds, calls)}
     fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -446,6 +453,7 @@ impl Engine {
             d.set_item("dt_acoustic", s.last_step.acoustic)?;
             d.set_item("fluid_fluid_pairs", s.ctx.neighbours.fluid_fluid.total())?;
             d.set_item("fluid_wall_pairs", s.ctx.neighbours.fluid_wall.total())?;
+            d.set_item("active_walls", s.ctx.neighbours.active_walls.len())?;
             let r = s.scene.physics.far_field_radius.unwrap_or(f64::INFINITY);
             d.set_item("far_field_frozen", crate::far_field::frozen_count(&s.ctx, r * r))?;
             d.set_item("pressure_noise", crate::diagnostics::pressure_noise(&s.ctx))?;
