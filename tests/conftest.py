@@ -15,6 +15,23 @@ import pytest
 import dropsph
 
 
+@pytest.fixture(scope="session", autouse=True)
+def private_cache_dir(tmp_path_factory):
+    """Point dropsph's disk cache (relaxed drops) at a folder of this test
+    session, never the user's home cache; subprocesses inherit it. Tests that
+    build the same relaxed drop share the entry, as a user's runs would."""
+    import os
+
+    before = os.environ.get("DROPSPH_CACHE_DIR")
+    path = tmp_path_factory.mktemp("dropsph-cache")
+    os.environ["DROPSPH_CACHE_DIR"] = str(path)
+    yield path
+    if before is None:
+        os.environ.pop("DROPSPH_CACHE_DIR", None)
+    else:
+        os.environ["DROPSPH_CACHE_DIR"] = before
+
+
 @pytest.fixture
 def restore_threads():
     """Restore the engine's worker-thread count after a test changes it with

@@ -14,6 +14,7 @@ from typing import Any, Dict, Optional
 import numpy as np
 
 from ._core import SceneError
+from .relaxation import relax_fluid
 from .scene import STANDARD_GRAVITY, Physics, Scene
 
 
@@ -508,6 +509,7 @@ def drop_impact(
     smoothing_ratio: float = 1.3,
     relax: bool = True,
     relax_time: Optional[float] = None,
+    relax_cache: bool = True,
     wall_half_width: Optional[float] = None,
     sound_speed: Optional[float] = None,
     **overrides: Any,
@@ -539,7 +541,14 @@ def drop_impact(
         farther than 20 D from the impact point are frozen (docs/theory.md §10.2).
     relax : bool
         Relax the drop alone first (no gravity, no wall, damped) for
-        ``relax_time`` (default 20 R / c0).
+        ``relax_time`` (default 20 R / c0), with :func:`relax_fluid`.
+    relax_time : float, optional
+        Relaxation time in s.
+    relax_cache : bool
+        Reuse a relaxed drop from the disk cache, and store a new one
+        (``$DROPSPH_CACHE_DIR``, else ``$XDG_CACHE_HOME/dropsph``, else
+        ``~/.cache/dropsph``); a cached drop is bitwise the one a fresh
+        relaxation gives (:mod:`dropsph.relaxation`).
     wall_half_width : float, optional
         Wall extends over |x| <= this (default 4 D).
     sound_speed : float, optional
@@ -582,21 +591,13 @@ def drop_impact(
     rho = np.full(len(pts), density)
     p_ref = 0.0
     if relax:
-        from .simulation import Simulation
-
-        relax_phys = phys.replace(gravity=(0.0,) * dim, damping=0.02)
-        pre = Scene(dim, dx, pts, fluid_masses=masses, kernel=kernel, smoothing_ratio=smoothing_ratio,
-                    rest_density=density, physics=relax_phys, name="drop_relaxation")
-        sim = Simulation(pre)
-        t_relax = 20 * R / (relax_phys.sound_speed or sound_speed) if relax_time is None else relax_time
-        nf = sim.n_fluid
-        sim.run(t_relax)
-        pts = np.array(sim.positions[:nf])
-        pts -= pts.mean(axis=0)
-        rho = np.array(sim.densities[:nf])
-        pr = np.array(sim.pressures[:nf])
+        t_relax = 20 * R / (phys.sound_speed or sound_speed) if relax_time is None else relax_time
+        drop = Scene(dim, dx, pts, fluid_masses=masses, kernel=kernel, smoothing_ratio=smoothing_ratio,
+                     rest_density=density, physics=phys, name="drop_relaxation")
+        settled = relax_fluid(drop, t_relax, damping=0.02, cache=relax_cache)
+        pts, rho = settled.positions, settled.densities
         core = np.linalg.norm(pts, axis=1) < 0.5 * R
-        p_ref = float(pr[core].mean())
+        p_ref = float(settled.pressures[core].mean())
         if phys.surface_tension is not None and phys.wall_pressure_floor is None:
             # the wall mirrors the relaxed drop's tension (the IIF bulk
             # offset) but no more: a receding or spreading contact line's
