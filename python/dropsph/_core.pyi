@@ -287,7 +287,14 @@ class Engine:
             Finite velocities in m/s.
         """
     def set_active_wall_set(self, on: bool) -> None:
-        """Extrapolate only the wall particles within reach of the fluid (True, the default) or every wall particle (False: the reference computation of the tests)."""
+        """Extrapolate only the wall particles within reach of the fluid, or every wall particle.
+
+        Parameters
+        ----------
+        on : bool
+            True (the default): the active wall set; False: every wall
+            particle, the reference computation the tests compare it with.
+        """
     def timings(self) -> Dict[str, Tuple[float, int]]:
         """``{pass_name: (seconds, calls)}`` accumulated since construction."""
     def reset_timings(self) -> None:

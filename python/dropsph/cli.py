@@ -384,13 +384,14 @@ def summary_table(results: Sequence[Any]) -> str:
 
 
 def _configure_bench(p: argparse.ArgumentParser) -> None:
-    from .bench import accuracy, memory, peers, throughput
+    from .bench import accuracy, memory, peers, summary, throughput
 
     bsub = p.add_subparsers(dest="bench", required=True, metavar="BENCH")
     throughput.add_arguments(bsub.add_parser("throughput", help="particle-steps per second of the dam break"))
     peers.add_arguments(bsub.add_parser("peers", help="time to solution against PySPH (installs it privately)"))
     accuracy.add_arguments(bsub.add_parser("accuracy", help="accuracy vs cost of every option"))
     memory.add_arguments(bsub.add_parser("memory", help="peak RSS per particle, every effect on (2D)"))
+    summary.add_arguments(bsub.add_parser("all", help="every performance figure in one run -> docs/benchmarks.md"))
 
 
 def _run_bench(args: argparse.Namespace) -> int:
@@ -433,7 +434,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
     return 0 if (df["error"] == "").all() else 1
 
 
-register("bench", "benchmarks: throughput, peers, accuracy, memory", _configure_bench, _run_bench)
+register("bench", "benchmarks: throughput, peers, accuracy, memory, all", _configure_bench, _run_bench)
 register("sweep", "drop-impact sweep over Weber numbers (local or Dask)", _configure_sweep, _run_sweep)
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,404 @@
+"""Every figure of the performance targets, measured in one run.
+
+``python -m dropsph bench all`` measures, one after the other on the same
+machine: the peer dam break against PySPH (both of dropsph's integrators
+that matter, side by side with PySPH's ``--openmp`` run), the paper's 2D
+drop impact at D/dx = 80 to t* = 1, the 3D impact at D/dx = 30 (building
+the scene with its relaxation, cold and from the cache, and stepping to
+t* = 0.5), the throughput of a small scene against a large one, and the
+peak memory per particle in 2D with every effect on. It writes the table to
+``docs/benchmarks.md`` (or ``--output``) with the date, the command, the
+core count and the load average before and after each figure: timings on a
+shared machine mean little without the load beside them.
+
+t* is counted from the moment of impact, t = t_impact + t* D/U, as the
+impact command does. PySPH is run only if it is already installed in the
+private environment of ``bench peers`` (which installs it); otherwise the
+output says so. ``--quick`` runs every figure at a tiny size in a few
+seconds (a smoke test of this script; its numbers mean nothing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
+
+from .. import Simulation, __version__, get_num_threads, scenes, set_num_threads
+from . import memory, peers, throughput
+
+DEFAULT_OUTPUT = Path("docs") / "benchmarks.md"
+
+
+def _load() -> str:
+    """The 1-minute load average (Linux), or '?'."""
+    try:
+        with open("/proc/loadavg") as f:
+            return f.read().split()[0]
+    except OSError:
+        return "?"
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _git_commit() -> str:
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "-C", str(here), "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             timeout=10)
+        dirty = subprocess.run(["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return out.stdout.strip() + (" (with uncommitted changes)" if dirty else "") if out.returncode == 0 else "?"
+    except (OSError, subprocess.SubprocessError):
+        return "?"
+
+
+def _timed(fn: Callable[[], Any]) -> Dict[str, Any]:
+    """Run ``fn`` and return its result with wall seconds and the load
+    average before and after."""
+    before = _load()
+    t0 = time.perf_counter()
+    result = fn()
+    return dict(result=result, seconds=time.perf_counter() - t0, load=f"{before} / {_load()}")
+
+
+def _step_to(sim: Simulation, t_star: float) -> int:
+    m = sim.scene.meta
+    return sim.run(m["impact_time"] + t_star * m["time_scale"])
+
+
+def find_pysph() -> Optional[Path]:
+    """The python of the PySPH environment of ``bench peers``, if PySPH is
+    installed there (this never installs it).
+
+    Returns
+    -------
+    pathlib.Path or None
+    """
+    py = peers.VENV / "bin" / "python"
+    if not py.exists():
+        return None
+    ok = subprocess.run([str(py), "-c", "import pysph"], capture_output=True).returncode == 0
+    return py if ok else None
+
+
+# ------------------------------------------------------------------ figures
+def peer_case(quick: bool, threads: int) -> List[Dict[str, Any]]:
+    """The peer dam break: PySPH (if installed) and dropsph's midpoint and
+    pec integrators to the same end time, side by side.
+
+    Parameters
+    ----------
+    quick : bool
+        Tiny size, no PySPH.
+    threads : int
+        Threads of both codes.
+
+    Returns
+    -------
+    list of dict
+        One row per integrator: ``seconds``, ``steps``, ``load``, ``ratio``
+        (PySPH's time over dropsph's, or None) and ``note``.
+    """
+    dx, steps = (0.1, 20) if quick else (0.0125, 1000)
+    note = ""
+    peer = None
+    py = None if quick else find_pysph()
+    if quick:
+        note = "PySPH not run (--quick)"
+    elif py is None:
+        note = (f"PySPH is not installed in {peers.VENV}: no ratio (`python -m dropsph bench peers` installs it "
+                "there)")
+    else:
+        try:
+            peers.run_pysph(py, dx, 10, threads)  # PySPH compiles its generated code once
+            runs = [_timed(lambda: peers.run_pysph(py, dx, steps, threads)) for _ in range(2)]
+            best = min(runs, key=lambda r: float(r["result"]["solve_s"]))
+            peer = dict(best["result"], load=best["load"])
+        except (FileNotFoundError, subprocess.CalledProcessError, StopIteration) as exc:
+            note = f"PySPH run failed: {exc}"
+    t_end = float(peer["t_end"]) if peer else (0.002 if quick else 0.47)
+    set_num_threads(threads)
+    rows = []
+    for integrator in ("midpoint", "pec"):
+        sim = Simulation(throughput.dam_break_scene(int(round(2.0 / dx**2)), "classic", integrator))
+        r = _timed(lambda: sim.run(t_end))
+        ratio = float(peer["solve_s"]) / r["seconds"] if peer else None
+        rows.append(dict(integrator=integrator, seconds=r["seconds"], steps=sim.steps, n=sim.n_particles,
+                         t_end=t_end, load=r["load"], ratio=ratio, note=note,
+                         peer_seconds=float(peer["solve_s"]) if peer else None,
+                         peer_steps=peer["steps"] if peer else None, peer_load=peer["load"] if peer else None))
+    return rows
+
+
+def paper_2d(quick: bool) -> Dict[str, Any]:
+    """The paper's 2D case, We 483, stepped from the relaxed drop to t* = 1.
+
+    Parameters
+    ----------
+    quick : bool
+        D/dx = 16 to t* = 0.05 instead of D/dx = 80 to t* = 1.
+
+    Returns
+    -------
+    dict
+    """
+    resolution, t_star = (16, 0.05) if quick else (80, 1.0)
+    sim = Simulation(scenes.drop_impact(dim=2, we=483, resolution=resolution))
+    r = _timed(lambda: _step_to(sim, t_star))
+    return dict(resolution=resolution, t_star=t_star, n=sim.n_particles, steps=r["result"], seconds=r["seconds"],
+                load=r["load"])
+
+
+def impact_3d(quick: bool) -> Dict[str, Any]:
+    """The 3D impact, We 483: the scene build with its relaxation, first
+    with an empty cache and then from the cache, and the stepping to t* = 0.5.
+
+    Parameters
+    ----------
+    quick : bool
+        D/dx = 8 and 10 steps instead of D/dx = 30 to t* = 0.5.
+
+    Returns
+    -------
+    dict
+    """
+    resolution = 8 if quick else 30
+    before = os.environ.get("DROPSPH_CACHE_DIR")
+    with tempfile.TemporaryDirectory(prefix="dropsph-bench-cache-") as tmp:
+        os.environ["DROPSPH_CACHE_DIR"] = tmp
+        try:
+            cold = _timed(lambda: scenes.drop_impact(dim=3, we=483, resolution=resolution))
+            warm = _timed(lambda: scenes.drop_impact(dim=3, we=483, resolution=resolution))
+        finally:
+            if before is None:
+                os.environ.pop("DROPSPH_CACHE_DIR", None)
+            else:
+                os.environ["DROPSPH_CACHE_DIR"] = before
+    scene = warm["result"]
+    sim = Simulation(scene)
+    if quick:
+        step = _timed(lambda: sim.step(10) or 10)
+        t_star = None
+    else:
+        t_star = 0.5
+        step = _timed(lambda: _step_to(sim, t_star))
+    return dict(resolution=resolution, n=scene.n_fluid + scene.n_wall, n_fluid=scene.n_fluid, cold=cold["seconds"],
+                cold_load=cold["load"], warm=warm["seconds"], warm_load=warm["load"], steps=step["result"],
+                seconds=step["seconds"], load=step["load"], t_star=t_star,
+                active_walls=sim.diagnostics()["active_walls"])
+
+
+def small_scene(quick: bool) -> Dict[str, Any]:
+    """Particle-steps per second of the paper's 2D case at D/dx = 30 (all
+    particles) against the 2D dam break at 10^5 fluid particles (pec).
+
+    Parameters
+    ----------
+    quick : bool
+        D/dx = 16 and 5000 particles, a few steps.
+
+    Returns
+    -------
+    dict
+    """
+    resolution, steps = (16, 50) if quick else (30, 3000)
+    sim = Simulation(scenes.drop_impact(dim=2, we=483, resolution=resolution))
+    sim.step(3)
+    small = _timed(lambda: sim.step(steps))
+    rate_small = sim.n_particles * steps / small["seconds"]
+    n_big, big_steps = (5000, 5) if quick else (100_000, 200)
+    big = _timed(lambda: throughput.measure(n_big, get_num_threads(), big_steps, "classic", "pec"))
+    return dict(resolution=resolution, n_small=sim.n_particles, rate_small=rate_small, load_small=small["load"],
+                n_big=big["result"]["n_fluid"], rate_big=big["result"]["particle_steps_per_s"], load_big=big["load"])
+
+
+def peak_memory(quick: bool) -> List[Dict[str, Any]]:
+    """Peak resident memory per particle, 2D, every effect on (``bench
+    memory``, each size in a fresh interpreter).
+
+    Parameters
+    ----------
+    quick : bool
+        2000 fluid particles, one step.
+
+    Returns
+    -------
+    list of dict
+    """
+    sizes, steps = ([2000], 1) if quick else ([100_000, 1_000_000], 3)
+    return [memory.measure(n, steps) for n in sizes]
+
+
+# ------------------------------------------------------------------ report
+def _fmt_ratio(x: Optional[float]) -> str:
+    return "n/a" if x is None else f"{x:.2f}×"
+
+
+def _met(ok: Optional[bool]) -> str:
+    return "n/a" if ok is None else ("yes" if ok else "no")
+
+
+def report(res: Dict[str, Any], command: str, quick: bool, threads: int) -> str:
+    """The markdown page of one run.
+
+    Parameters
+    ----------
+    res : dict
+        Results of the figures (keys ``peers``, ``paper_2d``, ``impact_3d``,
+        ``small``, ``memory``).
+    command : str
+        The command line, for the record.
+    quick : bool
+        The run was ``--quick``.
+    threads : int
+        Worker threads.
+
+    Returns
+    -------
+    str
+    """
+    now = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    mid, pec = res["peers"]
+    p2, i3, sm, mem = res["paper_2d"], res["impact_3d"], res["small"], res["memory"]
+    lines = [
+        "# Benchmarks",
+        "",
+        "Every figure of the performance targets, measured in one run by `python -m dropsph bench all`",
+        "(python/dropsph/bench/summary.py; what each figure is: its docstrings). Timings on a shared machine",
+        "vary with the load: the load average (1 min) before / after each figure is beside it.",
+        "",
+    ]
+    if quick:
+        lines += ["**Quick run (`--quick`): tiny sizes, a smoke test; these numbers mean nothing.**", ""]
+    lines += [
+        f"* date: {now}",
+        f"* command: `{command}`",
+        f"* machine: {_cpu_model()}, {os.cpu_count()} cores, {threads} worker thread(s); "
+        f"python {platform.python_version()}",
+        f"* dropsph {__version__}, commit {_git_commit()}",
+        "",
+        "| case | measured | load | goal | met |",
+        "|---|---|---|---|---|",
+    ]
+
+    def peer_row(r: Dict[str, Any], name: str, goal: float) -> str:
+        cell = (f"{_fmt_ratio(r['ratio'])} (PySPH {r['peer_seconds']:.2f} s, {r['peer_steps']} steps; dropsph "
+                f"{r['seconds']:.2f} s, {r['steps']} steps)" if r["ratio"] is not None
+                else f"dropsph {r['seconds']:.2f} s, {r['steps']} steps; {r['note']}")
+        load = r["load"] + (f" (PySPH {r['peer_load']})" if r["peer_load"] else "")
+        ok = None if r["ratio"] is None else r["ratio"] >= goal
+        return f"| {name} | {cell} | {load} | ≥ {goal:g}× | {_met(ok)} |"
+
+    lines.append(peer_row(mid, f"peer dam break ({mid['n']} particles to t = {mid['t_end']:.3g} s), default "
+                               "integrator (midpoint), PySPH/dropsph time", 3))
+    lines.append(peer_row(pec, "same case, `integrator=\"pec\"`", 5))
+    t2 = f"t* = {p2['t_star']:g}"
+    lines.append(f"| 2D paper case, We 483, D/dx {p2['resolution']} ({p2['n']} particles): stepping to {t2} | "
+                 f"{p2['seconds']:.1f} s ({p2['steps']} steps) | {p2['load']} | < 18 s | "
+                 f"{_met(None if quick else p2['seconds'] < 18)} |")
+    lines.append(f"| 3D impact, We 483, D/dx {i3['resolution']} ({i3['n']} particles, {i3['n_fluid']} fluid): "
+                 f"building the scene with its relaxation, empty cache | {i3['cold']:.1f} s | {i3['cold_load']} | "
+                 f"< 30 s | {_met(None if quick else i3['cold'] < 30)} |")
+    lines.append(f"| same, relaxed drop from the cache | {i3['warm']:.1f} s | {i3['warm_load']} | < 30 s | "
+                 f"{_met(None if quick else i3['warm'] < 30)} |")
+    stepping = f"stepping to t* = {i3['t_star']:g}" if i3["t_star"] is not None else f"{i3['steps']} steps"
+    lines.append(f"| same, {stepping} | {i3['seconds']:.1f} s ({i3['steps']} steps; {i3['active_walls']} active "
+                 f"wall particles at the end) | {i3['load']} | < 30 s | {_met(None if quick else i3['seconds'] < 30)} |")
+    ratio = sm["rate_big"] / sm["rate_small"]
+    lines.append(f"| small scene: paper case D/dx {sm['resolution']} ({sm['n_small']} particles) against the dam "
+                 f"break at {sm['n_big']} (pec) | {sm['rate_small'] / 1e6:.2f} vs {sm['rate_big'] / 1e6:.2f} M "
+                 f"particle-steps/s ({ratio:.1f}× slower per particle-step) | {sm['load_small']}; "
+                 f"{sm['load_big']} | within 2× | {_met(None if quick else ratio <= 2)} |")
+    for m in mem:
+        lines.append(f"| peak memory, 2D, every effect on, {m['n_particles']} particles | "
+                     f"{m['bytes_per_particle_above_baseline']:.0f} B/particle above the interpreter "
+                     f"({m['bytes_per_particle']:.0f} B/particle in all) | - | ≤ 300 B/particle | "
+                     f"{_met(None if quick else m['bytes_per_particle_above_baseline'] <= 300)} |")
+    lines += [
+        "",
+        "Notes:",
+        "",
+        "* The peer case is PySPH's own 2D dam break (benches/peers/), both codes to the same physical end "
+        "time, PySPH with `--openmp` on the same threads; the PySPH time is the best of two runs after a "
+        "compiling one.",
+        "* t* = (t - t_impact) U / D. Stepping times exclude the scene build; the 3D build times include "
+        "the relaxation of the drop (alone, without the wall), the first with an empty cache folder.",
+        "* The small-scene figure counts all particles of the drop impact (fluid and wall) and the fluid "
+        "particles of the dam break, as `bench throughput` does.",
+        "* Peak memory is `ru_maxrss` of a fresh interpreter that builds the scene and steps it "
+        "(`bench memory`).",
+    ]
+    if mid["note"]:
+        lines.append(f"* {mid['note']}.")
+    return "\n".join(lines) + "\n"
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``bench all``.
+
+    Parameters
+    ----------
+    p : argparse.ArgumentParser
+        The sub-command's parser.
+    """
+    p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test in a few seconds")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--output", default=str(DEFAULT_OUTPUT), help="markdown file to write (default docs/benchmarks.md)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Measure every figure and write the page.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments (see :func:`add_arguments`).
+
+    Returns
+    -------
+    int
+        Exit code.
+    """
+    set_num_threads(args.threads)
+    res: Dict[str, Any] = {}
+    steps = [("peers", lambda: peer_case(args.quick, args.threads)), ("paper_2d", lambda: paper_2d(args.quick)),
+             ("impact_3d", lambda: impact_3d(args.quick)), ("small", lambda: small_scene(args.quick)),
+             ("memory", lambda: peak_memory(args.quick))]
+    for name, fn in steps:
+        print(f"bench all: {name} (load {_load()})...", flush=True)
+        set_num_threads(args.threads)
+        res[name] = fn()
+    command = "python -m dropsph bench all" + (" --quick" if args.quick else "")
+    if args.threads != 2:
+        command += f" --threads {args.threads}"
+    text = report(res, command, args.quick, args.threads)
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(text)
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    p = argparse.ArgumentParser(prog="python -m dropsph.bench.summary")
+    add_arguments(p)
+    sys.exit(run(p.parse_args()))
