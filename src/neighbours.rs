@@ -507,6 +507,33 @@ mod tests {
         assert!(nl.builds > 1 && nl.builds < 40, "builds {}", nl.builds);
     }
 
+    /// The active wall set follows the fluid: a wall particle enters it
+    /// when a fluid particle comes within radius + skin, and is released
+    /// when none is left there; the first build releases every wall
+    /// particle outside it, and with `all_walls_active` every wall is in it.
+    #[test]
+    fn active_walls_follow_the_fluid() {
+        let (r, skin) = (1.0, 0.2);
+        // wall particles at x = 0, 1, ..., 9 on y = 0; one fluid particle above x = 0
+        let mut pos = vec![Vector::<2>::new(0.0, 0.5)];
+        pos.extend((0..10).map(|k| Vector::<2>::new(k as f64, 0.0)));
+        let dom = Domain::open(Vector::<2>::repeat(-5.0));
+        let mut nl = NeighbourLists::with_skin(r, skin, dom, &pos, 1);
+        nl.update(&pos, 1);
+        assert_eq!(nl.active_walls, vec![0, 1]);
+        assert_eq!(nl.released_walls, (2..10).collect::<Vec<u32>>());
+        assert_eq!(nl.wall_fluid.rows(), 2);
+        pos[0] = Vector::<2>::new(5.0, 0.5);
+        assert!(nl.update(&pos, 1));
+        assert_eq!(nl.active_walls, vec![4, 5, 6]);
+        assert_eq!(nl.released_walls, vec![0, 1]);
+        nl.all_walls_active = true;
+        nl.rebuild_from(&pos, 1);
+        assert_eq!(nl.active_walls, (0..10).collect::<Vec<u32>>());
+        assert!(nl.released_walls.is_empty());
+        assert!(nl.wall_fluid.row(0).is_empty() && nl.wall_fluid.row(5) == [0]);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
