@@ -133,7 +133,9 @@ def peer_case(quick: bool, threads: int) -> List[Dict[str, Any]]:
             peer = dict(best["result"], load=best["load"])
         except (FileNotFoundError, subprocess.CalledProcessError, StopIteration) as exc:
             note = f"PySPH run failed: {exc}"
-    t_end = float(peer["t_end"]) if peer else (0.002 if quick else 0.47)
+    # without PySPH: about the end time of its run, `steps` steps of dt
+    # 0.125 h / c0 (h = 1.3 dx, c0 = 10 sqrt(2 g H), H = 2 m)
+    t_end = float(peer["t_end"]) if peer else steps * 0.125 * 1.3 * dx / (10 * (2 * 9.81 * 2.0) ** 0.5)
     set_num_threads(threads)
     rows = []
     for integrator in ("midpoint", "pec"):
