@@ -281,8 +281,10 @@ pub struct NeighbourLists<const D: usize> {
     /// it, and the wall passes skip the rest of the wall (in 3D, most of it).
     pub active_walls: Vec<u32>,
     /// Wall particles whose state may differ from that of a wall without
-    /// fluid support and that the last build left out of the active set:
-    /// the wall-state pass returns them to that state once.
+    /// fluid support and that a build since the last wall-state pass left
+    /// out of the active set: that pass returns them to that state and
+    /// empties the list. (Builds accumulate here: a post-step Shepard
+    /// rebuild can come before the next evaluation's own rebuild.)
     pub released_walls: Vec<u32>,
     /// Every wall particle counts as active: the full-wall computation the
     /// active set must reproduce (a switch for tests).
@@ -403,8 +405,8 @@ impl<const D: usize> NeighbourLists<D> {
         }
         let old = std::mem::take(&mut self.active_walls);
         self.active_walls = (0..n_wall as u32).filter(|&w| listed[w as usize]).collect();
-        self.released_walls.clear();
         if self.walls_unknown {
+            self.released_walls.clear();
             self.released_walls.extend((0..n_wall as u32).filter(|&w| !listed[w as usize]));
             self.walls_unknown = false;
         } else {
@@ -523,15 +525,21 @@ mod tests {
         assert_eq!(nl.active_walls, vec![0, 1]);
         assert_eq!(nl.released_walls, (2..10).collect::<Vec<u32>>());
         assert_eq!(nl.wall_fluid.rows(), 2);
+        nl.released_walls.clear(); // as the wall-state pass does
         pos[0] = Vector::<2>::new(5.0, 0.5);
         assert!(nl.update(&pos, 1));
         assert_eq!(nl.active_walls, vec![4, 5, 6]);
         assert_eq!(nl.released_walls, vec![0, 1]);
+        // releases accumulate until the wall-state pass takes them
+        pos[0] = Vector::<2>::new(8.0, 0.5);
+        assert!(nl.update(&pos, 1));
+        assert_eq!(nl.active_walls, vec![7, 8, 9]);
+        assert_eq!(nl.released_walls, vec![0, 1, 4, 5, 6]);
         nl.all_walls_active = true;
         nl.rebuild_from(&pos, 1);
         assert_eq!(nl.active_walls, (0..10).collect::<Vec<u32>>());
         assert!(nl.released_walls.is_empty());
-        assert!(nl.wall_fluid.row(0).is_empty() && nl.wall_fluid.row(5) == [0]);
+        assert!(nl.wall_fluid.row(5).is_empty() && nl.wall_fluid.row(8) == [0]);
     }
 
     proptest! {

@@ -235,12 +235,7 @@ impl<const D: usize> Simulation<D> {
                 (None, true) => f64::NEG_INFINITY,
                 (None, false) => ph.background_pressure,
             };
-            passes.push(Box::new(WallStatePass {
-                no_slip_velocity,
-                pressure_floor,
-                seen_build: 0,
-                states: Vec::new(),
-            }));
+            passes.push(Box::new(WallStatePass { no_slip_velocity, pressure_floor, states: Vec::new() }));
         }
         if ph.gradient_correction {
             passes.push(Box::new(GradientCorrectionPass));

@@ -26,8 +26,6 @@ pub struct WallStatePass<const D: usize> {
     /// interior pressure, so the wall mirrors the rest state's tension but
     /// not the extra suction of a receding contact line.
     pub pressure_floor: f64,
-    /// The neighbour build whose released walls were last reset.
-    pub seen_build: u64,
     /// Scratch: the states of the active walls, in active-set order.
     pub states: Vec<WallState<D>>,
 }
@@ -48,23 +46,21 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         let kernel = ctx.kernel;
         let eos = ctx.eos;
         let g = ctx.params.gravity;
+        let do_vel = self.no_slip_velocity;
+        // a wall particle that no fluid particle can reach has the state of
+        // a wall without fluid support (below); one that has left the
+        // active set is returned to it once
+        let p = &mut ctx.particles;
+        for &w in &ctx.neighbours.released_walls {
+            let k = nf + w as usize;
+            (p.pressures[k], p.densities[k]) = (0.0, eos.rest_density);
+            if do_vel {
+                ctx.wall_velocity[w as usize] = crate::particles::Vector::<D>::zeros();
+            }
+        }
+        ctx.neighbours.released_walls.clear();
         let nl = &ctx.neighbours;
         let dom = nl.domain;
-        let do_vel = self.no_slip_velocity;
-        let p = &mut ctx.particles;
-        if nl.builds != self.seen_build {
-            // a wall particle that no fluid particle can reach has the state
-            // of a wall without fluid support (below); one that has just
-            // left the active set is returned to it once
-            for &w in &nl.released_walls {
-                let k = nf + w as usize;
-                (p.pressures[k], p.densities[k]) = (0.0, eos.rest_density);
-                if do_vel {
-                    ctx.wall_velocity[w as usize] = crate::particles::Vector::<D>::zeros();
-                }
-            }
-            self.seen_build = nl.builds;
-        }
         let (pos, vel) = (&p.positions, &p.velocities);
         let (rho_f, p_f) = (&p.densities[..nf], &p.pressures[..nf]);
         let w0 = kernel.w(0.0);
@@ -116,8 +112,8 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         };
         let mut states = std::mem::take(&mut self.states);
         (0..active.len()).into_par_iter().with_min_len(crate::MIN_PAR_LEN).map(state).collect_into_vec(&mut states);
-        // the active walls are scattered over the wall range: write back
-        // serially (a few percent of the gather above)
+        // the active walls are scattered over the wall range: the states
+        // are gathered in parallel above and written back here in one pass
         let mut clamps = 0u64;
         for (&w, st) in active.iter().zip(&states) {
             let k = nf + w as usize;
