@@ -257,7 +257,7 @@ def _met(ok: Optional[bool]) -> str:
     return "n/a" if ok is None else ("yes" if ok else "no")
 
 
-def report(res: Dict[str, Any], command: str, quick: bool, threads: int) -> str:
+def report(res: Dict[str, Any], command: str, quick: bool, threads: int, commit: str = "?") -> str:
     """The markdown page of one run.
 
     Parameters
@@ -271,6 +271,8 @@ def report(res: Dict[str, Any], command: str, quick: bool, threads: int) -> str:
         The run was ``--quick``.
     threads : int
         Worker threads.
+    commit : str
+        The code's git commit when the run started.
 
     Returns
     -------
@@ -294,7 +296,7 @@ def report(res: Dict[str, Any], command: str, quick: bool, threads: int) -> str:
         f"* command: `{command}`",
         f"* machine: {_cpu_model()}, {os.cpu_count()} cores, {threads} worker thread(s); "
         f"python {platform.python_version()}",
-        f"* dropsph {__version__}, commit {_git_commit()}",
+        f"* dropsph {__version__}, commit {commit}",
         "",
         "| case | measured | load | goal | met |",
         "|---|---|---|---|---|",
@@ -380,6 +382,7 @@ def run(args: argparse.Namespace) -> int:
         Exit code.
     """
     set_num_threads(args.threads)
+    commit = _git_commit()  # the code that runs (it may change during a long run)
     res: Dict[str, Any] = {}
     steps = [("peers", lambda: peer_case(args.quick, args.threads)), ("paper_2d", lambda: paper_2d(args.quick)),
              ("impact_3d", lambda: impact_3d(args.quick)), ("small", lambda: small_scene(args.quick)),
@@ -391,7 +394,7 @@ def run(args: argparse.Namespace) -> int:
     command = "python -m dropsph bench all" + (" --quick" if args.quick else "")
     if args.threads != 2:
         command += f" --threads {args.threads}"
-    text = report(res, command, args.quick, args.threads)
+    text = report(res, command, args.quick, args.threads, commit)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(text)
