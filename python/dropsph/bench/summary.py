@@ -384,9 +384,12 @@ def run(args: argparse.Namespace) -> int:
     set_num_threads(args.threads)
     commit = _git_commit()  # the code that runs (it may change during a long run)
     res: Dict[str, Any] = {}
-    steps = [("peers", lambda: peer_case(args.quick, args.threads)), ("paper_2d", lambda: paper_2d(args.quick)),
-             ("impact_3d", lambda: impact_3d(args.quick)), ("small", lambda: small_scene(args.quick)),
-             ("memory", lambda: peak_memory(args.quick))]
+    # memory first: a child process starts with its parent's resident size
+    # as its ru_maxrss, so it must be spawned before this process holds the
+    # larger scenes
+    steps = [("memory", lambda: peak_memory(args.quick)), ("peers", lambda: peer_case(args.quick, args.threads)),
+             ("paper_2d", lambda: paper_2d(args.quick)), ("impact_3d", lambda: impact_3d(args.quick)),
+             ("small", lambda: small_scene(args.quick))]
     for name, fn in steps:
         print(f"bench all: {name} (load {_load()})...", flush=True)
         set_num_threads(args.threads)
