@@ -18,14 +18,15 @@ A = 0.05715
 
 
 def _retried_slab():
-    """A slab hitting the floor of a tall tank at Mach 0.2 with cfl 1: its
+    """A slab hitting the floor of a tall tank at Mach 0.26 with cfl 1: its
     first contact fails the compression guard and is retried at smaller dt
-    (the roll-back restores the walls); the upper side walls are out of reach."""
+    (the roll-back restores the walls); the upper side walls are out of
+    reach. The slab of tests/test_step_retry.py in a taller tank."""
     dx = 1e-3
-    x = scenes.lattice_block([4 * dx, 0.0], [16 * dx, 6 * dx], dx)
+    x = scenes.lattice_block([4 * dx, 0.0], [20 * dx, 6 * dx], dx)
     v = np.zeros_like(x)
-    v[:, 1] = -8.0
-    w = scenes.tank_walls(2, [0.0, 0.0], [20 * dx, 20 * dx], dx, scenes.wall_layers(1.3))
+    v[:, 1] = -10.5
+    w = scenes.tank_walls(2, [0.0, 0.0], [24 * dx, 20 * dx], dx, scenes.wall_layers(1.3))
     ph = Physics.preset("default", sound_speed=40.0, cfl=1.0, gravity=(0.0, 0.0))
     return Scene(2, dx, x, fluid_velocities=v, wall_positions=w, physics=ph)
 

@@ -255,8 +255,8 @@ def _impact(theta, t_end):
 
 def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
     """docs/theory.md §11.9: after its maximum spread the drop recoils, D*
-    below 0.85 beta_max before t* = 10 (measured: beta_max 2.41 at t* = 1.5,
-    D* 1.07 at t* = 4). A crystal (the IIF) holds D* constant instead."""
+    below 0.85 beta_max before t* = 10 (measured: beta_max 2.39 at t* = 1.5,
+    D* 1.05 at t* = 4). A crystal (the IIF) holds D* constant instead."""
     s = _impact(160.0, 15.0)
     t, d = s[:, 0], s[:, 1]
     k = int(np.argmax(d))
@@ -266,7 +266,8 @@ def test_low_we_impact_recoils_on_a_superhydrophobic_wall():
 
 def test_low_we_impact_rebounds_from_a_superhydrophobic_wall():
     """docs/theory.md §11.9: on a 160 deg wall the drop leaves the wall
-    (no main-liquid particle within 2h of it) before t* = 15."""
+    (no main-liquid particle within 2h of it) before t* = 15 (measured: its
+    lowest particle 3.6-5.3 h above the wall at t* = 5.5-6.5)."""
     s = _impact(160.0, 15.0)
     assert np.any(s[:, 2] > 2.0)
 
@@ -275,7 +276,8 @@ def test_low_we_impact_recoils_on_a_neutral_wall():
     """docs/theory.md §11.9: on a 90 deg wall D* falls below 0.85 beta_max
     before t* = 10, and the drop stays one piece (its largest cluster holds
     at least 90% of the particles); two halves of a ruptured film that
-    retract apart are not a recoil."""
+    retract apart are not a recoil (measured: beta_max 3.75 at t* = 2.5, D*
+    1.41 at t* = 7.5, the largest cluster 96-100% of the particles)."""
     s = _impact(90.0, 10.0)
     t, d = s[:, 0], s[:, 1]
     assert np.all(s[:, 3] >= 0.9), list(zip(t, s[:, 3].round(2)))
