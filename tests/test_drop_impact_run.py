@@ -33,13 +33,22 @@ def test_runs_to_t1_without_nan_or_penetration(runs, we):
     assert np.all(np.isfinite(r.d_star))
 
 
-def test_early_spreading_follows_rioboo(runs):
-    r = runs[483.0]
-    sel = (r.t_star >= 0.1) & (r.t_star <= 0.3)
-    assert sel.sum() >= 15
+@pytest.mark.parametrize("we", [
+    483.0,
+    pytest.param(760.0, marks=pytest.mark.xfail(strict=True, reason=(
+        "measured: D* runs up to 15.39% ahead of Rioboo on t* in [0.05, 0.3] (We 483: 12.77%); before the gradient "
+        "correction left the free-surface layer alone it was 9.2% with the lamella tip pairing to 0.18 dx "
+        "(docs/validation.md)"))),
+])
+def test_early_spreading_follows_rioboo(runs, we):
+    """docs/theory.md §10: the early spreading follows Rioboo's
+    D* = 2.8 t*^0.5 within the 15% acceptance on t* in [0.05, 0.3]."""
+    r = runs[we]
+    sel = (r.t_star >= 0.05) & (r.t_star <= 0.3)
+    assert sel.sum() >= 20
     rel = r.d_star[sel] / analysis.rioboo(r.t_star[sel]) - 1
-    assert np.max(np.abs(rel)) <= 0.20, (
-        f"D*/(2.8 sqrt t*) - 1 in [{rel.min():+.3f}, {rel.max():+.3f}] on t* in [0.1, 0.3]")
+    assert np.max(np.abs(rel)) <= 0.15, (
+        f"D*/(2.8 sqrt t*) - 1 in [{rel.min():+.3f}, {rel.max():+.3f}] on t* in [0.05, 0.3]")
 
 
 def _mean_spread(r, lo, hi):
