@@ -80,20 +80,20 @@ def test_fit_contact_angle_accepts_a_simulation():
 _runs: dict = {}
 
 
-def relax_sessile(requested, start, n=12, t_end=5.0, t_mean=None):
+def relax_sessile(requested, start, n=12, t_end=5.0, t_mean=None, dim=2):
     """Angle after t_end capillary times: the mean of the fits over the last
     one, or from t_mean on."""
     t_mean = t_end - 1.0 if t_mean is None else t_mean
-    key = (requested, start, n, t_end, t_mean)
+    key = (requested, start, n, t_end, t_mean, dim)
     if key in _runs:
         return _runs[key]
     dx = R0 / n
-    sc = scenes.sessile_drop(2, R0, dx, contact_angle=requested)
+    sc = scenes.sessile_drop(dim, R0, dx, contact_angle=requested)
     if start != requested:
-        geo = scenes.sessile_drop(2, R0, dx, contact_angle=start)
-        sc = dropsph.Scene(2, dx, geo.fluid_positions, wall_positions=geo.wall_positions, physics=sc.physics,
+        geo = scenes.sessile_drop(dim, R0, dx, contact_angle=start)
+        sc = dropsph.Scene(dim, dx, geo.fluid_positions, wall_positions=geo.wall_positions, physics=sc.physics,
                            kernel=sc.kernel, smoothing_ratio=sc.smoothing_ratio,
-                           meta=dict(geo.meta, contact_angle=requested), name="sessile_drop_2d")
+                           meta=dict(geo.meta, contact_angle=requested), name=f"sessile_drop_{dim}d")
     sim = dropsph.Simulation(sc)
     tc = sc.meta["capillary_time"]
     thetas, error = [], None
@@ -105,7 +105,7 @@ def relax_sessile(requested, start, n=12, t_end=5.0, t_mean=None):
     except (dropsph.StabilityError, dropsph.DivergenceError) as exc:
         error = f"{type(exc).__name__} at t = {sim.time / tc:.2f} tau_cap: {str(exc).splitlines()[0]}"
     nf = sim.n_fluid
-    y = np.asarray(sim.positions)[:nf, 1]
+    y = np.asarray(sim.positions)[:nf, -1]
     out = dict(theta=float(np.mean(thetas)) if thetas else float("nan"),
                error=error,
                below_wall=int(np.sum(y < -0.5 * dx)))
@@ -136,24 +136,6 @@ def test_angle_from_a_common_start():
         assert r["theta"] == pytest.approx(t, abs=10.0), report
 
 
-def _hemisphere_angle(requested, n=8, t_end=10.0, t_mean=5.0):
-    R0_3d = 1e-3
-    dx = R0_3d / n
-    sc = scenes.sessile_drop(3, R0_3d, dx, contact_angle=requested)
-    geo = scenes.sessile_drop(3, R0_3d, dx, contact_angle=90.0)
-    sc = dropsph.Scene(3, dx, geo.fluid_positions, wall_positions=geo.wall_positions, physics=sc.physics,
-                       kernel=sc.kernel, smoothing_ratio=sc.smoothing_ratio,
-                       meta=dict(geo.meta, contact_angle=requested), name="sessile_drop_3d")
-    sim = dropsph.Simulation(sc)
-    tc = sc.meta["capillary_time"]
-    thetas = []
-    for k in range(1, int(4 * t_end) + 1):
-        sim.run(k * 0.25 * tc)
-        if sim.time >= t_mean * tc * (1 - 1e-9):
-            thetas.append(fit_contact_angle(sim))
-    return float(np.mean(thetas))
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("theta", [
     60.0,
@@ -166,4 +148,4 @@ def test_hemisphere_reaches_the_requested_angle(theta):
     """The 3D common start: a hemisphere on a 60 or 120 deg wall, the mean
     fitted angle over 5-10 capillary times within 10 deg (measured 52.4 deg
     for 60)."""
-    assert _hemisphere_angle(theta) == pytest.approx(theta, abs=10.0)
+    assert relax_sessile(theta, 90.0, n=8, t_end=10.0, t_mean=5.0, dim=3)["theta"] == pytest.approx(theta, abs=10.0)
