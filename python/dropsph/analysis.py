@@ -178,42 +178,20 @@ def fluid_clusters(positions: np.ndarray, link: float) -> np.ndarray:
         Cluster label of each particle, 0 for the largest cluster, 1 for
         the next, and so on (ties broken by the lowest particle index).
     """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
     x = np.asarray(positions, dtype=float)
     n = len(x)
     if n == 0:
         return np.zeros(0, dtype=int)
     if not (link > 0 and np.isfinite(link)):
         raise ValueError(f"link: must be a positive distance in m, got {link}")
-    # cell hashing: only particles in the same or adjacent cells can link
-    cell = np.floor((x - x.min(axis=0)) / link).astype(np.int64)
-    dim = x.shape[1]
-    parent = np.arange(n)
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    keys = {}
-    for i, c in enumerate(map(tuple, cell)):
-        keys.setdefault(c, []).append(i)
-    offsets = np.array(np.meshgrid(*[[-1, 0, 1]] * dim, indexing="ij")).reshape(dim, -1).T
-    link2 = link * link
-    for c, members in keys.items():
-        mi = np.array(members)
-        for off in offsets:
-            other = keys.get(tuple(np.array(c) + off))
-            if other is None:
-                continue
-            oj = np.array(other)
-            d2 = ((x[mi, None, :] - x[None, oj, :]) ** 2).sum(axis=2)
-            a, b = np.nonzero(d2 < link2)
-            for i, j in zip(mi[a], oj[b]):
-                ri, rj = find(int(i)), find(int(j))
-                if ri != rj:
-                    parent[max(ri, rj)] = min(ri, rj)
-    roots = np.array([find(i) for i in range(n)])
+    # query_pairs keeps distances <= r; the link is strict
+    pairs = cKDTree(x).query_pairs(link * (1 - 1e-12), output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, roots = connected_components(graph, directed=False)
     uniq, first, counts = np.unique(roots, return_index=True, return_counts=True)
     order = np.lexsort((first, -counts))
     rank = np.empty(len(uniq), dtype=int)

@@ -12,6 +12,7 @@ import itertools
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from functools import partial
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
@@ -44,7 +45,7 @@ def default_summary(sim: Any) -> Dict[str, Any]:
     return out
 
 
-def _run_case(scene_factory: Callable[..., Any], case: Dict[str, Any], t_end: float,
+def _run_case(scene_factory: Callable[..., Any], case: Dict[str, Any], t_end: Any,
               summarize: Optional[Callable[[Any], Dict[str, Any]]]) -> Dict[str, Any]:
     """One case; never raises: a failure is returned in the ``error`` column."""
     import warnings
@@ -105,17 +106,44 @@ def sweep(
         if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
             raise TypeError(f"parameters[{k!r}]: must be a sequence of values")
     cases: List[Dict[str, Any]] = [dict(zip(names, combo)) for combo in itertools.product(*parameters.values())]
+    rows = map_cases(partial(_run_case, scene_factory, t_end=t_end, summarize=summarize), cases, client=client,
+                     max_workers=max_workers, progress=progress)
+    order = {tuple(c[k] for k in names): i for i, c in enumerate(cases)}
+    rows.sort(key=lambda r: order.get(tuple(r.get(k) for k in names), 0))
+    return pd.DataFrame(rows)
+
+
+def map_cases(func: Callable[[Dict[str, Any]], Dict[str, Any]], cases: Sequence[Dict[str, Any]], client: Any = None,
+              max_workers: Optional[int] = None, progress: bool = True, label: str = "sweep") -> List[Dict[str, Any]]:
+    """Run ``func(case)`` for every case, as Dask tasks or in a local
+    process pool, and return the rows in completion order. A worker that
+    dies leaves the case's row with its ``error``.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(case) -> dict``; must be importable by the workers (a
+        module-level function or a partial of one) and should not raise.
+    cases : sequence of dict
+        The cases.
+    client : dask.distributed.Client, optional
+        Submit each case as a Dask task; None runs in a local process pool.
+    max_workers : int, optional
+        Processes of the local pool.
+    progress : bool
+        Show a progress bar over the cases, labelled ``label``.
+    """
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(cases), desc="sweep", unit="case")
+        bar = tqdm(total=len(cases), desc=label, unit="case")
     rows: List[Dict[str, Any]] = []
     try:
         if client is not None:
             from dask.distributed import as_completed as dask_completed
 
-            futures = [client.submit(_run_case, scene_factory, c, t_end, summarize, pure=False) for c in cases]
+            futures = [client.submit(func, c, pure=False) for c in cases]
             for fut in dask_completed(futures):
                 try:
                     rows.append(fut.result())
@@ -129,7 +157,7 @@ def sweep(
             import multiprocessing as mp
 
             with ProcessPoolExecutor(max_workers=max_workers, mp_context=mp.get_context("spawn")) as ex:
-                futs = {ex.submit(_run_case, scene_factory, c, t_end, summarize): c for c in cases}
+                futs = {ex.submit(func, c): c for c in cases}
                 for fut in as_completed(futs):
                     try:
                         rows.append(fut.result())
@@ -140,6 +168,4 @@ def sweep(
     finally:
         if bar is not None:
             bar.close()
-    order = {tuple(c[k] for k in names): i for i, c in enumerate(cases)}
-    rows.sort(key=lambda r: order.get(tuple(r.get(k) for k in names), 0))
-    return pd.DataFrame(rows)
+    return rows
