@@ -150,7 +150,83 @@ plt.show()"""),
     ]
 
 
-NOTEBOOK_SPECS = {"spread_factor_vs_weber.ipynb": spread_factor_vs_weber}
+def impact_regimes() -> List[Cell]:
+    return [
+        ("md", """\
+# Impact regimes: deposition, recoil, rebound and splash
+
+A drop hits a flat wall; depending on the Weber number We = rho U^2 D / sigma,
+the liquid (its Ohnesorge number Oh = mu / sqrt(sigma rho D)) and the wall's
+contact angle it spreads and stays (deposition), spreads and pulls back
+(recoil), leaves the wall (rebound) or sheds droplets from its rim (splash).
+`dropsph.impact_map` runs a grid of impacts with the continuum surface force
+and measures, per case, beta_max, the recoil ratio D*(t* = 10)/beta_max, the
+contact time of a rebound, the splash fragments and the energy budget at
+beta_max (docs/theory.md §11.9; the detectors are in `dropsph.regimes`).
+
+The references are 3D: Laan et al. (2014) and Clanet et al. (2004) for
+beta_max, Richard, Clanet & Quéré (2002) for the contact time on a
+superhydrophobic wall, Mundo et al. (1995) K = We^1/2 Re^1/4 ≈ 57.7 for the
+splash onset on a dry smooth wall. Ambient air, which sets the real splash
+threshold, is not modelled."""),
+        ("code", '''\
+import os
+import pathlib
+
+# The test suite sets DROPSPH_NOTEBOOK_SMOKE=1 to run a tiny map.
+SMOKE = os.environ.get("DROPSPH_NOTEBOOK_SMOKE") == "1"
+WEBER = (10, 100) if SMOKE else (10, 30, 100)
+LIQUIDS = ("water",)
+ANGLES = (160.0,) if SMOKE else (90.0, 160.0)
+RESOLUTION = 12 if SMOKE else 20       # D/dx
+T_END = 1.0 if SMOKE else 12.0         # t*
+# the full 2D map, stored with the repository (scripts/impact_map_study.py)
+FULL = pathlib.Path(os.environ.get("DROPSPH_DOCS", "../docs")) / "impact_map" / "impact_map_2d.csv"'''),
+        ("md", """\
+## A small map, run here
+
+Two workers run the cases side by side; at D/dx = 20 a 2D case to t* = 12
+takes about 20 s."""),
+        ("code", """\
+from dropsph import impact_map
+
+small = impact_map.impact_map(we=WEBER, liquids=LIQUIDS, contact_angles=ANGLES, resolutions=(RESOLUTION,),
+                              t_end_star=T_END, sample_dt_star=0.25 if SMOKE else 0.1, max_workers=2,
+                              progress=not SMOKE)
+print(f"D/dx = {RESOLUTION}, cases: {(small.error == '').sum()} ok, {(small.error != '').sum()} failed")
+small[["we", "liquid", "contact_angle_deg", "oh", "beta_max", "recoil_ratio", "contact_time_star",
+       "splash_fragments", "regime", "run_time_s"]].round(3)"""),
+        ("md", """\
+## The full map
+
+Four liquids (Oh from 0.0018 to 0.10), three walls and four Weber numbers,
+loaded from the stored table; without it, the small map stands in."""),
+        ("code", """\
+import pandas as pd
+from dropsph import plotting
+
+full = pd.read_csv(FULL, keep_default_na=False, na_values=[""]) if FULL.exists() else small
+full["error"] = full["error"].fillna("")
+print(f"full map: {len(full)} cases from {FULL if FULL.exists() else 'the small map'}")
+plotting.plot_impact_map(full)"""),
+        ("code", """\
+refs = impact_map.correlations(full[full.error == ""])
+refs[["we", "liquid", "contact_angle_deg", "beta_max", "beta_laan", "beta_clanet", "contact_time_star",
+      "contact_time_richard_star", "mundo_k", "regime"]].round(2)"""),
+        ("md", """\
+## Reading the map
+
+* The correlations are for 3D drops; a planar (2D) drop spreads along one
+  direction only, so its beta_max and contact time differ from them by a
+  geometric factor, not by a tolerance (docs/validation.md compares 2D and 3D).
+* At D/dx = 20 a lamella thinner than about two spacings breaks up: the
+  splash fragments of the high-We cases are partly a resolution effect;
+  compare resolutions before reading a splash threshold off the map.
+* Fragments of fewer than three particles are not counted as splash."""),
+    ]
+
+
+NOTEBOOK_SPECS = {"spread_factor_vs_weber.ipynb": spread_factor_vs_weber, "impact_regimes.ipynb": impact_regimes}
 
 
 def build(cells: List[Cell]) -> nbformat.NotebookNode:

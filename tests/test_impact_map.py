@@ -84,7 +84,7 @@ def test_energy_budget_adds_up():
 def test_liquids_span_the_ohnesorge_number():
     oh = {name: lq.ohnesorge(impact_map.PAPER_DIAMETER) for name, lq in liquids.LIQUIDS.items()}
     assert oh["water"] == pytest.approx(0.0018, rel=0.05)
-    assert oh["glycerol80"] > 0.09 and min(oh.values()) < 0.002
+    assert oh["glycerol80"] > 0.09 and oh["ethanol"] == pytest.approx(0.0044, rel=0.05)
     with pytest.raises(ValueError, match="presets"):
         liquids.liquid("honey")
 

@@ -1,9 +1,9 @@
 """Liquids for drop-impact studies: density, viscosity and surface tension
 at 20 degC, so that a study can span the Ohnesorge number.
 
-For the paper's 4.2 mm drop, Oh = mu / sqrt(sigma rho D) runs from about
-0.0014 (ethanol) and 0.0018 (water) to 0.010 (50 wt% glycerol) and 0.10
-(80 wt% glycerol).
+For the paper's 4.2 mm drop, Oh = mu / sqrt(sigma rho D) is 0.0018 for
+water, 0.0044 for ethanol, 0.010 for 50 wt% glycerol and 0.10 for 80 wt%
+glycerol.
 
 Sources (20 degC, atmospheric pressure):
 

@@ -256,3 +256,95 @@ def plot_beta_max(we: Sequence[float], beta_max: Sequence[float], path: Optional
     if any(not math.isfinite(b) for b in beta_max):
         ax.set_title("(some runs had no contact)")
     return _save(fig, path)
+
+
+_REGIME_MARKERS = dict(deposition=("s", "tab:grey"), recoil=("o", "tab:blue"), rebound=("^", "tab:green"),
+                       splash=("*", "tab:red"))
+
+
+def plot_impact_map(frame: Any, path: Optional[str] = None) -> Figure:
+    """The impact map (:func:`dropsph.impact_map.impact_map`) against the
+    references: (a) beta_max against We per liquid on the wettest wall, with
+    the 3D correlations of Laan et al. 2014 (per liquid, dashed) and Clanet
+    et al. 2004; (b) the regime of every case in the (We, contact angle)
+    plane, one panel column per liquid, with Mundo et al. 1995's splash
+    onset K = 57.7 (a dry smooth wall in air: the ambient gas that sets the
+    threshold in reality is not modelled); (c) the energy budget at beta_max
+    of the first liquid on its wettest wall; (d) the contact time of the
+    rebounding drops against Richard et al. 2002's 2.6 sqrt(rho R^3/sigma).
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Rows of one dimension and resolution.
+    path : str, optional
+        Where to save the figure.
+    """
+    from .impact_map import correlations
+    from .liquids import liquid as preset
+    from .regimes import MUNDO_THRESHOLD
+
+    ok = frame[frame.error == ""] if "error" in frame else frame
+    refs = correlations(ok) if len(ok) else ok
+    liquids = list(dict.fromkeys(frame.liquid))
+    dims = sorted(set(frame.dim))
+    fig = _figure(14, 8.5)
+    grid = fig.add_gridspec(2, max(3, len(liquids)))
+    ax = fig.add_subplot(grid[0, 0])
+    we_line = np.geomspace(max(1.0, frame.we.min() / 1.5), frame.we.max() * 1.5, 60)
+    ax.plot(we_line, 0.9 * we_line**0.25, "k-", lw=1, label="Clanet 0.9 We^1/4 (3D)")
+    theta0 = frame.contact_angle_deg.min()
+    for c, name in zip(_COLOURS, liquids):
+        rows = refs[(refs.liquid == name) & (refs.contact_angle_deg == theta0)]
+        if len(rows):
+            ax.plot(rows.we, rows.beta_max, "o-", color=c, label=f"{name}, Oh = {rows.oh.iloc[0]:.3g}")
+        lq = preset(name)
+        d0 = float(frame.diameter_m.iloc[0])
+        re = [lq.reynolds(w, d0) for w in we_line]
+        p = we_line * np.asarray(re) ** -0.4
+        ax.plot(we_line, np.asarray(re) ** 0.2 * np.sqrt(p) / (1.24 + np.sqrt(p)), "--", color=c, lw=0.8)
+    ax.set(xscale="log", xlabel="We", ylabel="beta_max")
+    ax.set_title(f"(a) beta_max, {theta0:g} deg, {'/'.join(f'{d}D' for d in dims)} (dashed: Laan, 3D)", fontsize=9)
+    ax.legend(fontsize=7)
+    for col, name in enumerate(liquids):
+        ax = fig.add_subplot(grid[1, col])
+        rows = ok[ok.liquid == name]
+        for reg, (mk, c) in _REGIME_MARKERS.items():
+            sel = rows[rows.regime == reg]
+            ax.scatter(sel.we, sel.contact_angle_deg, marker=mk, color=c, s=60, label=reg)
+        failed = frame[(frame.liquid == name) & (frame.error != "")] if "error" in frame else rows[:0]
+        ax.scatter(failed.we, failed.contact_angle_deg, marker="x", color="k", s=50, label="stopped")
+        lq = preset(name)
+        d0 = float(frame.diameter_m.iloc[0])
+        k = np.array([math.sqrt(w) * lq.reynolds(w, d0) ** 0.25 for w in we_line])
+        if (k > MUNDO_THRESHOLD).any():
+            ax.axvline(we_line[np.argmax(k > MUNDO_THRESHOLD)], color="tab:red", ls=":", lw=1)
+        ax.set(xscale="log", xlabel="We", ylabel="contact angle (deg)")
+        ax.set_title(f"(b) regimes, {name}", fontsize=9)
+        if col == 0:
+            ax.legend(fontsize=7, title="dotted: Mundo K = 57.7", title_fontsize=7)
+    ax = fig.add_subplot(grid[0, 1])
+    rows = ok[(ok.liquid == liquids[0]) & (ok.contact_angle_deg == theta0)].sort_values("we")
+    bottom = np.zeros(len(rows))
+    for key, c in (("kinetic", "tab:orange"), ("surface", "tab:blue"), ("dissipated", "tab:grey")):
+        v = rows[f"energy_{key}"].to_numpy()
+        ax.bar(np.arange(len(rows)), v, bottom=bottom, color=c, label=key)
+        bottom += v
+    ax.set_xticks(np.arange(len(rows)), [f"{w:g}" for w in rows.we])
+    ax.set(xlabel="We", ylabel="share of the kinetic energy at contact")
+    ax.set_title(f"(c) energy at beta_max, {liquids[0]}, {theta0:g} deg (sum: 1 + gravity work)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax = fig.add_subplot(grid[0, 2])
+    bounced = refs[refs.rebounds] if len(refs) else refs
+    for c, name in zip(_COLOURS, liquids):
+        sel = bounced[bounced.liquid == name]
+        ax.plot(sel.we, sel.contact_time_star, "^", color=c, label=name)
+    d0 = float(frame.diameter_m.iloc[0])
+    water = preset(liquids[0])
+    tc = [2.6 * math.sqrt(water.density * (d0 / 2) ** 3 / water.surface_tension) * water.impact_speed(w, d0) / d0
+          for w in we_line]
+    ax.plot(we_line, tc, "k-", lw=1, label="Richard 2.6 sqrt(rho R^3/sigma) (3D)")
+    ax.set(xscale="log", xlabel="We", ylabel="contact time t*")
+    ax.set_title("(d) contact time of rebounding drops", fontsize=9)
+    ax.legend(fontsize=7)
+    return _save(fig, path)
