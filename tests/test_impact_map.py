@@ -99,6 +99,9 @@ def test_reference_correlations():
 
 
 def test_tiny_map_has_every_column(tmp_path):
+    """Two We, one liquid, one wall, 2D D/dx 12, to t* = 1: every column a
+    run of that length defines is finite (the recoil ratio needs t* = 10,
+    the contact time a rebound), and the table round-trips through Parquet."""
     frame = impact_map.impact_map(we=(10, 100), liquids=("water",), contact_angles=(90.0,), resolutions=(12,),
                                   t_end_star=1.0, sample_dt_star=0.25, max_workers=2, out=str(tmp_path),
                                   progress=False)
