@@ -13,9 +13,9 @@ from typing import Any, Dict, Optional
 
 import numpy as np
 
-from ._core import SceneError
-from .relaxation import relax_fluid
-from .scene import STANDARD_GRAVITY, Physics, Scene
+from .._core import SceneError
+from ..relaxation import relax_fluid
+from ..scene import STANDARD_GRAVITY, Physics, Scene
 
 
 def _check_positive(**values: float) -> None:
