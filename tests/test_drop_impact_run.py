@@ -83,7 +83,7 @@ def test_pressure_monitors(runs):
         pk = {k: r.peak(k)["value"] for k in ("p1", "p2", "p3")}
         assert pk["p2"] > pk["p1"] and pk["p3"] > pk["p1"]
         # the acoustic estimate rho0 c0 U bounds the peak (docs/theory.md §10.5) to within a factor 2
-        acoustic = r.density * r.sound_speed * r.speed
+        acoustic = r.rest_density * r.sound_speed * r.speed
         assert 0.05 * acoustic < pk["p3"] < 2.0 * acoustic
         assert np.isfinite(p3[t > 0.05 * r.time_scale * 1e3]).mean() > 0.9
     assert runs[760.0].peak("p3")["value"] > runs[483.0].peak("p3")["value"]

@@ -85,7 +85,7 @@ class ImpactResult:
         Impact speed U in m/s.
     time_scale, impact_time : float
         D/U and the contact time t_imp, in s.
-    sound_speed, density, p_ref : float
+    sound_speed, rest_density, p_ref : float
         c0 (m/s), rho0 (kg/m^3) and the relaxed drop's interior pressure (Pa).
     n_fluid, n_wall : int
         Particle counts.
@@ -121,7 +121,7 @@ class ImpactResult:
     time_scale: float
     impact_time: float
     sound_speed: float
-    density: float
+    rest_density: float
     p_ref: float
     n_fluid: int
     n_wall: int
@@ -221,7 +221,7 @@ class ImpactResult:
     def summary(self) -> Dict[str, Any]:
         """The numbers of ``results.json``: run size and cost, spread factor
         against Rioboo, peak pressures, and reference values."""
-        U, rho = self.speed, self.density
+        U, rho = self.speed, self.rest_density
         bmax = self.beta_max()
         i_max = int(np.argmax(self.d_star)) if len(self.d_star) else 0
         peaks = {k: self.peak(k) for k in self.pressures}
@@ -568,7 +568,7 @@ def run_impact(
     result = ImpactResult(
         we=float(we), dim=dim, resolution=int(resolution), dx=dx, diameter=meta["diameter"], speed=meta["speed"],
         time_scale=meta["time_scale"], impact_time=meta["impact_time"], sound_speed=sim.sound_speed,
-        density=scene.rest_density, p_ref=float(meta.get("p_ref", 0.0)), n_fluid=sim.n_fluid,
+        rest_density=scene.rest_density, p_ref=float(meta.get("p_ref", 0.0)), n_fluid=sim.n_fluid,
         n_wall=sim.n_particles - sim.n_fluid, t_end_star=float(t_end_star),
         reynolds=float(meta.get("reynolds", math.nan)),
         t_star=np.asarray(rec.t_star), spread={b: np.asarray(v) for b, v in rec.spread.items()},

@@ -123,9 +123,9 @@ def plot_pressure_probes(results: Sequence[Any], path: Optional[str] = None, zoo
                 c, ls, lab = styles[k]
                 v = r.pressures[k] - (r.p_ref if relative else 0.0)
                 ax.plot(t, v / 1e3, color=c, ls=ls, lw=1.0 if k != "p1L" else 0.9, label=lab)
-            ax.axhline(r.density * r.sound_speed * r.speed / 1e3, color="0.5", ls="--", lw=0.8,
+            ax.axhline(r.rest_density * r.sound_speed * r.speed / 1e3, color="0.5", ls="--", lw=0.8,
                        label=r"$\rho_0 c_0 U$")
-            ax.axhline(r.density * r.speed**2 / 1e3, color="0.5", ls="-.", lw=0.8, label=r"$\rho U^2$")
+            ax.axhline(r.rest_density * r.speed**2 / 1e3, color="0.5", ls="-.", lw=0.8, label=r"$\rho U^2$")
             ax.axvline(0.0, color="k", lw=0.6)
             ax.grid(alpha=0.3)
             lo = max(float(t[0]), -0.05) if len(t) else 0.0

@@ -65,7 +65,7 @@ def static_drop(
     dx: Optional[float] = None,
     surface_tension: float = 0.0728,
     viscosity: float = 0.01,
-    density: float = 1000.0,
+    rest_density: float = 1000.0,
     physics: Optional[Physics] = None,
     kernel: str = "wendland",
     smoothing_ratio: float = 1.6,
@@ -81,12 +81,12 @@ def static_drop(
     radius : float
         R in m.
     dx : float, optional
-        Particle spacing in m (default R / 10).
+        Particle spacing in m (default R / 20).
     surface_tension : float
         sigma in N/m.
     viscosity : float
         mu in Pa s.
-    density : float
+    rest_density : float
         rho0 in kg/m^3.
     physics : Physics, optional
         Replaces the builder's default physics.
@@ -106,7 +106,7 @@ def static_drop(
     """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
-    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
+    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, rest_density=rest_density)
     phys = _physics(
         physics,
         dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
@@ -116,9 +116,9 @@ def static_drop(
     pts = drop_particles(dim, radius, dx)
     meta = dict(radius=radius, centre=np.zeros(dim), sigma=surface_tension,
                 laplace=(1 if dim == 2 else 2) * surface_tension / radius,
-                capillary_time=math.sqrt(density * radius**3 / surface_tension))
-    return Scene(dim, dx, pts, fluid_masses=_drop_masses(dim, radius, len(pts), density), kernel=kernel,
-                 smoothing_ratio=smoothing_ratio, rest_density=density, physics=phys,
+                capillary_time=math.sqrt(rest_density * radius**3 / surface_tension))
+    return Scene(dim, dx, pts, fluid_masses=_drop_masses(dim, radius, len(pts), rest_density), kernel=kernel,
+                 smoothing_ratio=smoothing_ratio, rest_density=rest_density, physics=phys,
                  name=f"static_drop_{dim}d", meta=meta)
 
 
@@ -128,7 +128,7 @@ def square_drop(
     dx: Optional[float] = None,
     surface_tension: float = 0.0728,
     viscosity: float = 0.01,
-    density: float = 1000.0,
+    rest_density: float = 1000.0,
     physics: Optional[Physics] = None,
     kernel: str = "wendland",
     smoothing_ratio: float = 1.6,
@@ -144,12 +144,12 @@ def square_drop(
     side : float
         Side length in m.
     dx : float, optional
-        Particle spacing in m (default side / 20).
+        Particle spacing in m (default side / 40).
     surface_tension : float
         sigma in N/m.
     viscosity : float
         mu in Pa s.
-    density : float
+    rest_density : float
         rho0 in kg/m^3.
     physics : Physics, optional
         Replaces the builder's default physics.
@@ -169,15 +169,15 @@ def square_drop(
     """
     _check_dim(dim)
     dx = side / 40 if dx is None else dx
-    _check_positive(side=side, dx=dx, surface_tension=surface_tension, density=density)
+    _check_positive(side=side, dx=dx, surface_tension=surface_tension, rest_density=rest_density)
     phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
                                   gravity=(0.0,) * dim), overrides)
     pts = lattice_block([-0.5 * side] * dim, [0.5 * side] * dim, dx)
     radius = side / math.sqrt(math.pi) if dim == 2 else side * (3 / (4 * math.pi)) ** (1 / 3)
     meta = dict(side=side, radius=radius, centre=np.zeros(dim), sigma=surface_tension,
                 laplace=(1 if dim == 2 else 2) * surface_tension / radius,
-                capillary_time=math.sqrt(density * radius**3 / surface_tension))
-    return Scene(dim, dx, pts, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=density,
+                capillary_time=math.sqrt(rest_density * radius**3 / surface_tension))
+    return Scene(dim, dx, pts, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=rest_density,
                  physics=phys, name=f"square_drop_{dim}d", meta=meta)
 
 
@@ -188,7 +188,7 @@ def oscillating_drop(
     amplitude: Optional[float] = None,
     surface_tension: float = 0.0728,
     viscosity: float = 0.01,
-    density: float = 1000.0,
+    rest_density: float = 1000.0,
     physics: Optional[Physics] = None,
     kernel: str = "wendland",
     smoothing_ratio: float = 1.6,
@@ -206,14 +206,14 @@ def oscillating_drop(
     radius : float
         R in m.
     dx : float, optional
-        Particle spacing in m (default R / 10).
+        Particle spacing in m (default R / 20).
     amplitude : float, optional
         V0 in m/s (default 0.05 R omega_2).
     surface_tension : float
         sigma in N/m.
     viscosity : float
         mu in Pa s.
-    density : float
+    rest_density : float
         rho0 in kg/m^3.
     physics : Physics, optional
         Replaces the builder's default physics.
@@ -233,16 +233,16 @@ def oscillating_drop(
     """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
-    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
+    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, rest_density=rest_density)
     n = 2
     if dim == 2:
-        omega = math.sqrt((n**3 - n) * surface_tension / (density * radius**3))
-        decay = 2 * n * (n - 1) * (viscosity / density) / radius**2
+        omega = math.sqrt((n**3 - n) * surface_tension / (rest_density * radius**3))
+        decay = 2 * n * (n - 1) * (viscosity / rest_density) / radius**2
     else:
-        omega = math.sqrt(n * (n - 1) * (n + 2) * surface_tension / (density * radius**3))
-        decay = (n - 1) * (2 * n + 1) * (viscosity / density) / radius**2
+        omega = math.sqrt(n * (n - 1) * (n + 2) * surface_tension / (rest_density * radius**3))
+        decay = (n - 1) * (2 * n + 1) * (viscosity / rest_density) / radius**2
     V0 = 0.05 * radius * omega if amplitude is None else amplitude
-    scene = static_drop(dim, radius, dx, surface_tension, viscosity, density, physics, kernel, smoothing_ratio,
+    scene = static_drop(dim, radius, dx, surface_tension, viscosity, rest_density, physics, kernel, smoothing_ratio,
                         **overrides)
     x = scene.fluid_positions
     vel = np.zeros_like(x)

@@ -19,7 +19,7 @@ def drop_impact(
     dim: int = 2,
     diameter: float = 4.2e-3,
     we: float = 483.0,
-    density: float = 1000.0,
+    rest_density: float = 1000.0,
     viscosity: float = 1e-3,
     surface_tension: float = 0.0728,
     contact_angle: float = 90.0,
@@ -45,7 +45,7 @@ def drop_impact(
         D in m.
     we : float
         Weber number rho U^2 D / sigma.
-    density, viscosity, surface_tension : float
+    rest_density, viscosity, surface_tension : float
         rho0 (kg/m^3), mu (Pa s), sigma (N/m).
     contact_angle : float
         Equilibrium contact angle in degrees.
@@ -78,7 +78,7 @@ def drop_impact(
         at contact).
     """
     _check_dim(dim)
-    _check_positive(diameter=diameter, we=we, density=density, surface_tension=surface_tension)
+    _check_positive(diameter=diameter, we=we, rest_density=rest_density, surface_tension=surface_tension)
     if sound_speed is not None:
         _check_positive(sound_speed=sound_speed)
     if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)) or resolution < 4:
@@ -90,7 +90,7 @@ def drop_impact(
     R = 0.5 * diameter
     dx = diameter / resolution
     h = smoothing_ratio * dx
-    U = math.sqrt(we * surface_tension / (density * diameter))
+    U = math.sqrt(we * surface_tension / (rest_density * diameter))
     if sound_speed is None:
         sound_speed = max(75.0, 10.0 * U)
     g = STANDARD_GRAVITY
@@ -107,13 +107,13 @@ def drop_impact(
     )
     phys = _physics(physics, defaults, overrides)
     pts = drop_particles(dim, R, dx)
-    masses = _drop_masses(dim, R, len(pts), density)
-    rho = np.full(len(pts), density)
+    masses = _drop_masses(dim, R, len(pts), rest_density)
+    rho = np.full(len(pts), rest_density)
     p_ref = 0.0
     if relax:
         t_relax = 20 * R / (phys.sound_speed or sound_speed) if relax_time is None else relax_time
         drop = Scene(dim, dx, pts, fluid_masses=masses, kernel=kernel, smoothing_ratio=smoothing_ratio,
-                     rest_density=density, physics=phys, name="drop_relaxation")
+                     rest_density=rest_density, physics=phys, name="drop_relaxation")
         settled = relax_fluid(drop, t_relax, damping=0.02, cache=relax_cache)
         pts, rho = settled.positions, settled.densities
         core = np.linalg.norm(pts, axis=1) < 0.5 * R
@@ -141,11 +141,11 @@ def drop_impact(
     drop_gap = float(pts[:, -1].min() - 0.5 * dx)
     t_imp = (-U + math.sqrt(U * U + 2 * g * drop_gap)) / g if phys.gravity is None or any(phys.gravity) else drop_gap / U
     meta = dict(
-        diameter=diameter, radius=R, we=we, speed=U, density=density, viscosity=viscosity,
+        diameter=diameter, radius=R, we=we, speed=U, rest_density=rest_density, viscosity=viscosity,
         surface_tension=surface_tension, contact_angle=contact_angle, resolution=resolution,
         wall_surface=0.0, centre=pts.mean(axis=0), impact_time=t_imp, p_ref=p_ref,
-        time_scale=diameter / U, reynolds=density * U * diameter / viscosity if viscosity else math.inf,
+        time_scale=diameter / U, reynolds=rest_density * U * diameter / viscosity if viscosity else math.inf,
     )
     return Scene(dim, dx, pts, fluid_velocities=vel, fluid_densities=rho, fluid_masses=masses,
-                 wall_positions=walls, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=density,
+                 wall_positions=walls, kernel=kernel, smoothing_ratio=smoothing_ratio, rest_density=rest_density,
                  physics=phys, name=f"drop_impact_{dim}d_we{we:g}", meta=meta)

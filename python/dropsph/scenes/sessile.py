@@ -20,7 +20,7 @@ def sessile_drop(
     contact_angle: float = 90.0,
     surface_tension: float = 0.0728,
     viscosity: float = 0.01,
-    density: float = 1000.0,
+    rest_density: float = 1000.0,
     physics: Optional[Physics] = None,
     kernel: str = "wendland",
     smoothing_ratio: float = 1.6,
@@ -44,14 +44,14 @@ def sessile_drop(
     radius : float
         Radius R in m of the free drop of the same area (volume).
     dx : float, optional
-        Particle spacing in m (default R / 10).
+        Particle spacing in m (default R / 20).
     contact_angle : float
         Equilibrium contact angle theta in degrees.
     surface_tension : float
         sigma in N/m.
     viscosity : float
         mu in Pa s.
-    density : float
+    rest_density : float
         rho0 in kg/m^3.
     physics : Physics, optional
         Replaces the builder's default physics.
@@ -71,7 +71,7 @@ def sessile_drop(
     """
     _check_dim(dim)
     dx = radius / 20 if dx is None else dx
-    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, density=density)
+    _check_positive(radius=radius, dx=dx, surface_tension=surface_tension, rest_density=rest_density)
     if not (0 < contact_angle < 180):
         raise SceneError(f"contact_angle: must lie in (0, 180) degrees, got {contact_angle}")
     th = math.radians(contact_angle)
@@ -102,6 +102,6 @@ def sessile_drop(
     n_half = int(math.ceil(wall_half / dx))
     walls = lattice_block([-n_half * dx] * (dim - 1) + [-layers * dx], [n_half * dx] * (dim - 1) + [0.0], dx)
     meta = dict(radius=radius, contact_angle=contact_angle, wall_surface=0.0, sigma=surface_tension,
-                capillary_time=math.sqrt(density * radius**3 / surface_tension), cap_radius=Rc)
+                capillary_time=math.sqrt(rest_density * radius**3 / surface_tension), cap_radius=Rc)
     return Scene(dim, dx, pts, wall_positions=walls, kernel=kernel, smoothing_ratio=smoothing_ratio,
-                 rest_density=density, physics=phys, name=f"sessile_drop_{dim}d", meta=meta)
+                 rest_density=rest_density, physics=phys, name=f"sessile_drop_{dim}d", meta=meta)
