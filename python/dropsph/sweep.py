@@ -28,14 +28,15 @@ def default_summary(sim: Any) -> Dict[str, Any]:
     Returns
     -------
     dict
-        ``steps``, ``particles``, ``time`` (s), for a drop impact
-        ``spread_factor`` (D* at the end of the run; its maximum over the
-        run needs a time series, e.g. :func:`dropsph.impact.run_impact`),
-        and ``peak_<probe>`` (largest finite value of each probe).
+        ``steps``, ``particles``, ``time_s`` (simulated time in s), for a
+        drop impact ``spread_factor`` (D* at the end of the run; its maximum
+        over the run needs a time series, e.g.
+        :func:`dropsph.impact.run_impact`), and ``peak_<probe>`` (largest
+        finite value of each probe).
     """
     from . import analysis
 
-    out: Dict[str, Any] = dict(steps=sim.steps, particles=sim.n_particles, time=sim.time)
+    out: Dict[str, Any] = dict(steps=sim.steps, particles=sim.n_particles, time_s=sim.time)
     if "diameter" in sim.scene.meta:
         out["spread_factor"] = analysis.spread_factor(sim)
     for name, (t, v) in sim.probes().items():
