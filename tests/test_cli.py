@@ -1,11 +1,14 @@
 """The main job (``python -m dropsph impact``) at a tiny resolution writes
-every output file, and the command-line structure dispatches."""
+every output file, the command-line structure dispatches, every option shows
+its default, and errors are one line with status 2 before any run starts."""
 
+import argparse
 import csv
 import json
 import os
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -73,3 +76,66 @@ def test_module_entry_point():
     r = subprocess.run([sys.executable, "-m", "dropsph", "impact", "--help"], capture_output=True, text=True,
                        env=dict(os.environ, RAYON_NUM_THREADS="1"))
     assert r.returncode == 0 and "--resolution" in r.stdout and "--we" in r.stdout
+
+
+def parsers(parser):
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from parsers(sub)
+
+
+def test_every_option_has_help_showing_its_default():
+    missing = []
+    count = 0
+    for p in parsers(cli.build_parser()):
+        assert p.formatter_class is cli.HelpFormatter, p.prog
+        fmt = p._get_formatter()
+        for a in p._actions:
+            if not a.option_strings or isinstance(a, (argparse._HelpAction, argparse._VersionAction)):
+                continue
+            count += 1
+            text = fmt._get_help_string(a) if a.help else ""
+            if a.default is not argparse.SUPPRESS and "default" not in text.lower():
+                missing.append(f"{p.prog} {a.option_strings[-1]}: {text!r}")
+    assert count > 30, count  # the walk reached the bench sub-commands
+    assert not missing, "\n".join(missing)
+
+
+@pytest.mark.parametrize("command", [["impact", "--we", "483", "--no-progress"], ["sweep", "--we", "483"]])
+def test_unwritable_out_fails_at_once_with_one_line(command, tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")  # a folder under a file cannot be made, even as root
+    t0 = time.perf_counter()
+    rc = cli.main(command + ["--out", str(blocker / "out")])
+    elapsed = time.perf_counter() - t0
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert elapsed < 1.0, elapsed  # checked before any scene is built
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("dropsph: error: --out"), err
+    assert "Traceback" not in err
+
+
+def test_debug_shows_the_error_itself(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    with pytest.raises(cli.CommandError):
+        cli.main(["impact", "--out", str(blocker / "out"), "--debug"])
+    with pytest.raises(cli.CommandError):
+        cli.main(["--debug", "impact", "--out", str(blocker / "out")])
+
+
+def test_bad_set_item_is_a_one_line_error(tmp_path, capsys):
+    rc = cli.main(["impact", "--out", str(tmp_path), "--set", "no_equals_sign", "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "OPTION=VALUE" in err, err
+
+
+def test_error_exit_status_from_the_shell(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    r = subprocess.run([sys.executable, "-m", "dropsph", "sweep", "--out", str(blocker / "x")], capture_output=True,
+                       text=True, env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr

@@ -17,6 +17,14 @@ long as it is imported before :func:`main` builds the parser)::
 
 :func:`main` builds one argparse sub-parser per registered command and
 dispatches to its run function.
+
+Errors
+------
+A command that fails (a bad argument value, an output folder that cannot be
+written, a scene the core rejects) prints one line, ``dropsph: error: ...``,
+and exits with status 2, like argparse's own usage errors; ``--debug`` shows
+the traceback instead. Output folders are checked before any simulation
+starts, so a typo in ``--out`` costs nothing.
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, Optional, Sequence
 
@@ -72,23 +81,73 @@ def register(name: str, help: str, configure: Callable[[argparse.ArgumentParser]
     COMMANDS[name] = Command(name, help, configure, run)
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows every option's default in ``--help``, except where the help
+    text already says it (in words, e.g. "default: all cores")."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text.lower():
+            return text
+        return super()._get_help_string(action) or ""
+
+
+def _add_debug(p: argparse.ArgumentParser, default: Any) -> None:
+    p.add_argument("--debug", action="store_true", default=default,
+                   help="show the traceback of an error instead of a one-line message")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with one sub-parser per registered command."""
     parser = argparse.ArgumentParser(
         prog="python -m dropsph",
         description="dropsph: Riemann-SPH with surface tension (CSF, or the paper's IIF) for drop impact on walls.",
+        formatter_class=HelpFormatter,
     )
     from . import __version__
 
     parser.add_argument("--version", action="version", version=f"dropsph {__version__}")
     parser.add_argument("--threads", type=int, default=None,
                         help="worker threads of the core (default: RAYON_NUM_THREADS or all cores)")
+    _add_debug(parser, False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for cmd in COMMANDS.values():
-        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help, formatter_class=HelpFormatter)
         cmd.configure(p)
+        # also after the command word; SUPPRESS keeps a --debug given before it
+        _add_debug(p, argparse.SUPPRESS)
         p.set_defaults(_run=cmd.run)
     return parser
+
+
+class CommandError(Exception):
+    """A command cannot run as asked (e.g. its output folder is not
+    writable): :func:`main` prints the message and exits with status 2."""
+
+
+def check_writable_dir(path: str, option: str = "--out") -> None:
+    """Create the folder ``path`` if needed and check that files can be
+    written in it, so a command fails before its simulations, not after.
+
+    Parameters
+    ----------
+    path : str
+        The output folder.
+    option : str
+        The option that named it, for the message.
+
+    Raises
+    ------
+    CommandError
+        If the folder cannot be created or written to.
+    """
+    try:
+        os.makedirs(path, exist_ok=True)
+        # a real file, not os.access: as root, access() says yes to read-only mounts
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise CommandError(f"{option} {path}: not a writable folder ({exc.strerror or exc})") from None
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -102,18 +161,28 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     Returns
     -------
     int
-        The command's exit code (2 without a command).
+        The command's exit code: 2 without a command or when it fails with
+        an error (printed as one line; ``--debug`` raises it instead).
     """
     parser = build_parser()
     args = parser.parse_args(None if argv is None else list(argv))
     if getattr(args, "_run", None) is None:
         parser.print_help()
         return 2
-    if args.threads is not None:
-        from . import set_num_threads
+    try:
+        if args.threads is not None:
+            from . import set_num_threads
 
-        set_num_threads(args.threads)
-    return int(args._run(args) or 0)
+            set_num_threads(args.threads)
+        return int(args._run(args) or 0)
+    except Exception as exc:
+        if args.debug:
+            raise
+        # one line: a traceback buries the message a user can act on
+        text = " ".join(str(exc).split()) if isinstance(exc, CommandError) else \
+            f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+        print(f"dropsph: error: {text} (--debug shows the traceback)", file=sys.stderr)
+        return 2
 
 
 # ------------------------------------------------------------ impact
@@ -137,7 +206,7 @@ def _configure_impact(p: argparse.ArgumentParser) -> None:
                    help="spread-factor sampling interval in t* (default 0.01)")
     p.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE", dest="overrides",
                    help="override a physics option or drop_impact parameter, e.g. --set tensile_correction=0.2 "
-                        "--set kernel=wendland (repeatable)")
+                        "--set kernel=wendland (repeatable; default: none)")
     p.add_argument("--paper", action="store_true",
                    help="paper-faithful solver: full acoustic Riemann solver (no limiter), Monaghan alpha 0.02, "
                         "the paper's IIF surface tension, no particle shifting")
@@ -152,13 +221,14 @@ def _run_impact(args: argparse.Namespace) -> int:
     from .impact import run_impact
     from .impact_report import summary_table, write_outputs
 
+    check_writable_dir(args.out)
+    overrides = parse_overrides(args.overrides)
     physics = None
     if args.paper:
         from . import scenes
 
         physics = scenes.drop_impact(dim=args.dim, resolution=8, relax=False).physics.replace(
             riemann_limiter=False, artificial_viscosity=0.02, surface_tension_model="iif_paper", shifting=0.0)
-    overrides = parse_overrides(args.overrides)
     results = []
     failures: Dict[str, str] = {}
     for we in args.we:
@@ -169,6 +239,8 @@ def _run_impact(args: argparse.Namespace) -> int:
                            vtk=os.path.join(args.out, "vtk", f"we{we:g}") if args.vtk else None,
                            vtk_dt_star=args.vtk_dt, **overrides)
         except (RuntimeError, ValueError) as exc:  # a bad scene, or a failure before any step
+            if args.debug:
+                raise
             print(f"We {we:g}: FAILED: {type(exc).__name__}: {exc}", file=sys.stderr)
             failures[f"{we:g}"] = f"{type(exc).__name__}: {exc}"
             continue
@@ -198,12 +270,17 @@ def parse_overrides(items: Sequence[str]) -> Dict[str, Any]:
     Returns
     -------
     dict
+
+    Raises
+    ------
+    CommandError
+        If an item has no ``=`` or no option name.
     """
     out: Dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or not key:
-            raise SystemExit(f"--set: expected OPTION=VALUE, got {item!r}")
+            raise CommandError(f"--set: expected OPTION=VALUE, got {item!r}")
         low = text.strip().lower()
         value: Any
         if low in ("true", "false"):
@@ -233,24 +310,36 @@ def _configure_bench(p: argparse.ArgumentParser) -> None:
     from .bench import accuracy, memory, peers, summary, throughput
 
     bsub = p.add_subparsers(dest="bench", required=True, metavar="BENCH")
-    throughput.add_arguments(bsub.add_parser("throughput", help="particle-steps per second of the dam break"))
-    peers.add_arguments(bsub.add_parser("peers", help="time to solution against PySPH (installs it privately)"))
-    accuracy.add_arguments(bsub.add_parser("accuracy", help="accuracy vs cost of every option"))
-    memory.add_arguments(bsub.add_parser("memory", help="peak RSS per particle, every effect on (2D)"))
-    summary.add_arguments(bsub.add_parser("all", help="every performance figure in one run -> docs/benchmarks.md"))
+
+    def add(name: str, help: str) -> argparse.ArgumentParser:
+        q = bsub.add_parser(name, help=help, description=help, formatter_class=HelpFormatter)
+        _add_debug(q, argparse.SUPPRESS)
+        return q
+
+    throughput.add_arguments(add("throughput", "particle-steps per second of the dam break"))
+    peers.add_arguments(add("peers", "time to solution against PySPH (installs it privately)"))
+    accuracy.add_arguments(add("accuracy", "accuracy vs cost of every option"))
+    memory.add_arguments(add("memory", "peak RSS per particle, every effect on (2D)"))
+    summary.add_arguments(add("all", "every performance figure in one run -> docs/benchmarks.md"))
 
 
 def _run_bench(args: argparse.Namespace) -> int:
+    if getattr(args, "out", None):
+        check_writable_dir(args.out)
+    if getattr(args, "output", None):
+        check_writable_dir(os.path.dirname(os.path.abspath(args.output)), "--output")
     return int(args.func(args) or 0)
 
 
 def _configure_sweep(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--we", type=float, nargs="+", default=[100.0, 200.0, 483.0, 760.0, 1000.0])
-    p.add_argument("--resolution", type=int, default=20)
-    p.add_argument("--dim", type=int, choices=(2, 3), default=2)
+    p.add_argument("--we", type=float, nargs="+", default=[100.0, 200.0, 483.0, 760.0, 1000.0],
+                   help="Weber numbers, one case each")
+    p.add_argument("--resolution", type=int, default=20, help="particle spacings across the diameter D/dx")
+    p.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (planar) or 3")
     p.add_argument("--t-end", type=float, default=2.0, dest="t_end", help="end time in t* (default 2)")
-    p.add_argument("--scheduler", default=None, help="address of a dask.distributed scheduler (default: local)")
-    p.add_argument("--out", default=os.path.join("out", "sweep"))
+    p.add_argument("--scheduler", default=None,
+                   help="address of a dask.distributed scheduler (default: a local process pool)")
+    p.add_argument("--out", default=os.path.join("out", "sweep"), help="output folder for sweep.csv")
 
 
 def _sweep_t_end(sim: Any, t_star: float = 2.0) -> float:
@@ -264,6 +353,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
     from . import scenes
     from .sweep import sweep
 
+    check_writable_dir(args.out)
     client = None
     if args.scheduler:
         from dask.distributed import Client

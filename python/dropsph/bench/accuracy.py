@@ -289,12 +289,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The sub-command's parser.
     """
-    p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    p.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES), help="reference cases to run")
     p.add_argument("--configs", nargs="+", default=list(ALL_CONFIGS), choices=list(ALL_CONFIGS),
                    help="configurations to run; each case runs those of them it takes (CASE_CONFIGS)")
-    p.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2], choices=[0, 1, 2])
-    p.add_argument("--threads", type=int, default=2)
-    p.add_argument("--out", default="out/accuracy")
+    p.add_argument("--levels", type=int, nargs="+", default=[0, 1, 2], choices=[0, 1, 2],
+                   help="resolution levels of each case (0 is the coarsest)")
+    p.add_argument("--threads", type=int, default=2, help="worker threads of the core")
+    p.add_argument("--out", default="out/accuracy", help="output folder (accuracy.csv, accuracy.md, pareto.png)")
     p.set_defaults(func=run)
 
 

@@ -90,7 +90,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The sub-command's parser.
     """
-    p.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000])
+    p.add_argument("--sizes", type=int, nargs="+", default=[100_000, 1_000_000],
+                   help="particle counts, each measured in a fresh interpreter")
     p.add_argument("--steps", type=int, default=3, help="steps after the build (the first list build is the peak)")
     p.set_defaults(func=run)
 

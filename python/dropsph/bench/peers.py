@@ -86,9 +86,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The sub-command's parser.
     """
-    p.add_argument("--dx", type=float, default=0.0125)
+    p.add_argument("--dx", type=float, default=0.0125, help="particle spacing in m of both codes")
     p.add_argument("--steps", type=int, default=1000, help="PySPH steps (sets the end time)")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=2, help="threads of each code")
     p.add_argument("--integrator", default="pec", choices=["pec", "midpoint", "kdk"],
                    help="pec: one evaluation per step, like PySPH's PEC (default)")
     p.set_defaults(func=run)

@@ -363,7 +363,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         The sub-command's parser.
     """
     p.add_argument("--quick", action="store_true", help="tiny sizes: a smoke test in a few seconds")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=2, help="threads of the multi-threaded figures")
     p.add_argument("--output", default=str(DEFAULT_OUTPUT), help="markdown file to write (default docs/benchmarks.md)")
     p.set_defaults(func=run)
 

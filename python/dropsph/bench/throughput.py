@@ -72,11 +72,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p : argparse.ArgumentParser
         The sub-command's parser.
     """
-    p.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
-    p.add_argument("--threads", type=int, nargs="+", default=[1, 2], dest="thread_counts")
+    p.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000], help="particle counts")
+    p.add_argument("--threads", type=int, nargs="+", default=[1, 2], dest="thread_counts",
+                   help="thread counts, each size run with each")
     p.add_argument("--steps", type=int, default=0, help="steps per size (default: about 2e7 particle-steps)")
-    p.add_argument("--formulation", default="classic", choices=["classic", "riemann"])
-    p.add_argument("--integrator", default="pec", choices=["pec", "midpoint", "kdk"])
+    p.add_argument("--formulation", default="classic", choices=["classic", "riemann"], help="SPH formulation")
+    p.add_argument("--integrator", default="pec", choices=["pec", "midpoint", "kdk"], help="time integrator")
     p.set_defaults(func=run)
 
 
