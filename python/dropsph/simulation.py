@@ -35,6 +35,25 @@ class CheckpointError(ValueError):
     """A checkpoint file is missing, corrupt, truncated or of another version."""
 
 
+def _time_bar(total: float, desc: str, clock: str) -> Any:
+    """A tqdm bar whose text is its ``clock`` attribute (the simulated time
+    in the run's units) instead of tqdm's counts."""
+    from tqdm.auto import tqdm
+
+    class TimeBar(tqdm):  # type: ignore[misc, valid-type]
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            self.clock = clock  # before tqdm's first display
+            super().__init__(*args, **kwargs)
+
+        @property
+        def format_dict(self) -> Dict[str, Any]:
+            d = dict(super().format_dict)
+            d["clock"] = self.clock
+            return d
+
+    return TimeBar(total=total, desc=desc, bar_format="{l_bar}{bar}| {clock} [{elapsed}<{remaining}]")
+
+
 class Simulation:
     """A running simulation of a :class:`Scene`.
 
@@ -124,7 +143,10 @@ class Simulation:
         t_end : float
             End time in s (absolute simulation time).
         progress : bool
-            Show a tqdm progress bar.
+            Show a tqdm progress bar of the simulated time: in t* when the
+            scene's meta has a ``time_scale`` (t* = (t - impact_time) /
+            time_scale, the impact time counting as 0 when absent), else in
+            ms below one second and in s above.
         max_steps : int, optional
             Stop after this many steps even if ``t_end`` is not reached.
         """
@@ -135,9 +157,14 @@ class Simulation:
         limit = (1 << 63) if max_steps is None else int(max_steps)
         bar = None
         if progress:
-            from tqdm.auto import tqdm
+            # runs last micro- to milliseconds: in seconds with tqdm's own
+            # number format the bar read 0.00/0.00 throughout
+            unit, scale, origin = self._progress_units(t_end)
 
-            bar = tqdm(total=max(t_end - self.time, 0.0), unit="s", unit_scale=True, desc=self.scene.name)
+            def clock() -> str:
+                return f"{unit} = {(self.time - origin) / scale:.4g} / {(t_end - origin) / scale:.4g}"
+
+            bar = _time_bar(max(t_end - self.time, 0.0) / scale, self.scene.name, clock())
         taken = 0
         try:
             while self.time < t_end * (1 - 1e-12) and taken < limit:
@@ -150,7 +177,8 @@ class Simulation:
                 if self._probes:
                     self._maybe_sample()
                 if bar is not None:
-                    bar.update(self.time - t0)
+                    bar.clock = clock()
+                    bar.update((self.time - t0) / scale)
                 if n == 0 and self.time < target * (1 - 1e-12):
                     break
         finally:
@@ -158,6 +186,16 @@ class Simulation:
                 bar.close()
             self._emit_warnings()
         return taken
+
+    def _progress_units(self, t_end: float) -> Tuple[str, float, float]:
+        """(label, seconds per unit, time shown as 0) of the progress bar."""
+        meta = self.scene.meta or {}
+        ts = meta.get("time_scale")
+        if isinstance(ts, (int, float)) and math.isfinite(ts) and ts > 0:
+            origin = meta.get("impact_time", 0.0)
+            origin = float(origin) if isinstance(origin, (int, float)) and math.isfinite(origin) else 0.0
+            return "t*", float(ts), origin
+        return ("t [ms]", 1e-3, 0.0) if abs(t_end) < 1.0 else ("t [s]", 1.0, 0.0)
 
     # ---------------------------------------------------------------- state
     @property
