@@ -95,7 +95,7 @@ def write_tables(rows: List[Dict[str, Any]], csv_path: str, md_path: str, series
         for r in rows:
             for t, d in zip(r["series"]["t_star"], r["series"]["d_star"]):
                 w.writerow((r["dim"], _fmt(float(r["we"])), r["resolution"], f"{t:.4f}", f"{d:.5g}"))
-    lines = [f"`{command}`", "",
+    lines = ["# 3D drop impact study", "", f"`{command}`", "",
              "| dim | We | Re | D/dx | fluid / wall particles | steps | run s | t* reached | beta_max | t* at max "
              "| Clanet 0.9 We^1/4 | Laan 2014 | beta/Clanet | beta/Laan | error |",
              "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]

@@ -307,7 +307,7 @@ def rioboo(t_star: np.ndarray) -> np.ndarray:
 def rioboo_deviation(t_star: np.ndarray, d_star: np.ndarray,
                      window: Sequence[float] = RIOBOO_WINDOW) -> Dict[str, float]:
     """Relative deviation D*/(2.8 sqrt(t*)) - 1 over ``window`` of t*
-    (docs/theory.md §10.4 acceptance: |.| <= 15% on [0.05, 0.3]).
+    (docs/theory.md §10.4 acceptance: ``|.|`` <= 15% on [0.05, 0.3]).
 
     Parameters
     ----------

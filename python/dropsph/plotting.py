@@ -143,7 +143,7 @@ def plot_pressure_probes(results: Sequence[Any], path: Optional[str] = None, zoo
 def plot_snapshots(results: Sequence[Any], path: Optional[str] = None, max_rows: int = 6) -> Figure:
     """Fluid particles coloured by pressure at several t* (paper Fig. 5): one
     column per run, one row per t*, each row scaled to the drop's extent at
-    that time; the wall particles in grey. 3D runs show the slice |y| < 2 dx
+    that time; the wall particles in grey. 3D runs show the slice ``|y| < 2 dx``
     (x-z plane). Axes in units of D.
 
     Parameters

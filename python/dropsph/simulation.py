@@ -312,7 +312,7 @@ class Simulation:
         ----------
         **limits : float
             ``penetration`` (depth below the wall surface, in dx),
-            ``compression_warn`` / ``compression_error`` (|rho/rho0 - 1|, a
+            ``compression_warn`` / ``compression_error`` (``|rho/rho0 - 1|``, a
             fraction), ``pair_distance_warn`` / ``pair_distance_error`` (in
             dx), ``max_retries`` (int, 0 to 20, default 3: how often a failed
             step is retried with half the dt before its error is raised; 0

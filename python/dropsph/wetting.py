@@ -27,11 +27,12 @@ geometric distances.
 
 Functions
 ---------
-fit_contact_angle(sim)      -> theta in degrees
-contact_angle_details(sim)  -> dict with the fit, the cap-geometry check and
-                               the particles used
-free_surface_particles(...) -> indices of the fluid surface particles
-fit_circle(points)          -> (centre, radius, rms residual)
+* :func:`fit_contact_angle` ``(sim)``: theta in degrees.
+* :func:`contact_angle_details` ``(sim)``: a dict with the fit, the
+  cap-geometry check and the particles used.
+* :func:`free_surface_particles` ``(...)``: indices of the fluid surface
+  particles.
+* :func:`fit_circle` ``(points)``: (centre, radius, rms residual).
 """
 
 from __future__ import annotations
@@ -132,7 +133,7 @@ def fit_circle(points: np.ndarray, iterations: int = 20) -> Tuple[np.ndarray, fl
     """Least-squares circle (2D) or sphere (3D) through ``points``.
 
     Algebraic (Kasa) fit, then Gauss-Newton on the geometric residuals
-    |x - c| - R.
+    ``|x - c| - R``.
 
     Parameters
     ----------

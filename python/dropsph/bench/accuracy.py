@@ -319,7 +319,8 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k) for k in keys})
-    lines = [preamble, ""] if preamble else []
+    # a title, so that the page has one on the documentation site
+    lines = ["# Accuracy against cost", ""] + ([preamble, ""] if preamble else [])
     for case in dict.fromkeys(r["case"] for r in rows):
         lines += [f"**{case}**: {CASES[case][2]}", "",
                   "| config | particles | error | wall s | us/particle-step | steps | peak MB |",

@@ -43,7 +43,7 @@ def taylor_green(
         global defaults are measured (docs/validation.md): the square lattice breaks up
         at the hyperbolic stagnation points without shifting (decay rate
         +140 % at L/dx = 25), and the limiter's dissipation, about
-        rho eta |du| h per pair, is a numerical viscosity comparable to
+        rho eta ``|du|`` h per pair, is a numerical viscosity comparable to
         nu = 0.01 here because every pair is strained (eta = 3: +6 % at
         L/dx = 50 with shifting; eta = 0.5: +2.4 %).
     kernel : {"cubic", "wendland"}

@@ -70,7 +70,7 @@ def drop_impact(
         ``~/.cache/dropsph``); a cached drop is bitwise the one a fresh
         relaxation gives (:mod:`dropsph.relaxation`).
     wall_half_width : float, optional
-        Wall extends over |x| <= this (default 4 D).
+        Wall extends over ``|x|`` <= this (default 4 D).
     sound_speed : float, optional
         c0 in m/s. Default: the paper's 75 m/s, raised to 10 U when the
         impact is faster than 7.5 m/s, so that the Mach number stays below

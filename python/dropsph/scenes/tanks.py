@@ -93,7 +93,7 @@ def dam_break(
         artificial pressure 0.2 (without it the thin surge toe clumps into
         pairs closer than 0.1 dx, which the stability guard rejects), and
         particle shifting A = 2 (``shifting=0`` turns it off): the
-        artificial pressure scales with |p| and vanishes where p ~ 0, so
+        artificial pressure scales with ``|p|`` and vanishes where p ~ 0, so
         without shifting free-surface particles of the surge sheet and of
         the column's top corner at the left wall pair up (0.2 dx at a/20
         at T = 3.3; below 0.1 dx at a/40 at T = 1.89, which stops the run;
