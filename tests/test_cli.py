@@ -139,3 +139,11 @@ def test_error_exit_status_from_the_shell(tmp_path):
     r = subprocess.run([sys.executable, "-m", "dropsph", "sweep", "--out", str(blocker / "x")], capture_output=True,
                        text=True, env=dict(os.environ, RAYON_NUM_THREADS="1"))
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_usage_error_is_one_line(capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main(["impact", "--resolution", "many"])
+    err = capsys.readouterr().err
+    assert e.value.code == 2
+    assert len(err.strip().splitlines()) == 1 and "--resolution" in err, err

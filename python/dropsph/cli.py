@@ -34,7 +34,7 @@ import os
 import sys
 import tempfile
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, Optional, Sequence
+from typing import Any, Callable, Dict, NoReturn, Optional, Sequence
 
 # ------------------------------------------------------------ registry
 
@@ -92,6 +92,14 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return super()._get_help_string(action) or ""
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser with its usage errors on one line, like the
+    commands' own errors (sub-parsers are of the same class)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (--help shows the usage)\n")
+
+
 def _add_debug(p: argparse.ArgumentParser, default: Any) -> None:
     p.add_argument("--debug", action="store_true", default=default,
                    help="show the traceback of an error instead of a one-line message")
@@ -99,7 +107,7 @@ def _add_debug(p: argparse.ArgumentParser, default: Any) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argparse parser with one sub-parser per registered command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m dropsph",
         description="dropsph: Riemann-SPH with surface tension (CSF, or the paper's IIF) for drop impact on walls.",
         formatter_class=HelpFormatter,
