@@ -116,7 +116,7 @@ def impact_case(
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             sc = scenes.drop_impact(
-                dim=dim, diameter=diameter, we=we, density=liq.density, viscosity=liq.viscosity,
+                dim=dim, diameter=diameter, we=we, rest_density=liq.density, viscosity=liq.viscosity,
                 surface_tension=liq.surface_tension, contact_angle=contact_angle, resolution=resolution,
                 sound_speed=c0, **{**MAP_PHYSICS, **physics})
             sim = Simulation(sc)
