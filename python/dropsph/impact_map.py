@@ -24,6 +24,7 @@ import numpy as np
 
 from . import regimes
 from .liquids import liquid as _liquid
+from .scene import STANDARD_GRAVITY
 
 #: The paper's drop diameter in m.
 PAPER_DIAMETER = 4.2e-3
@@ -107,7 +108,7 @@ def impact_case(
     )
     t0 = time.perf_counter()
     series: Dict[str, List[float]] = dict(t_star=[], spread=[], lowest_m=[], kinetic=[], largest_share=[])
-    fragments: List[int] = []
+    fragments: List[np.ndarray] = []
     states: List[np.ndarray] = []
     caught: List[warnings.WarningMessage] = []
     error = ""
@@ -151,7 +152,10 @@ def impact_case(
     return row
 
 
-def _measure(series, fragments, states, sim, liq, contact_angle, diameter, speed) -> Dict[str, Any]:
+def _measure(series: Dict[str, List[float]], fragments: List[np.ndarray], states: List[np.ndarray], sim: Any,
+             liq: Any, contact_angle: float, diameter: float, speed: float) -> Dict[str, Any]:
+    """The row's measured columns from the samples of :func:`impact_case`
+    (NaN where the run ended before a quantity was defined)."""
     nan = math.nan
     out: Dict[str, Any] = dict(beta_max=nan, t_star_beta_max=nan, recoil_ratio=nan, recoils=False, rebounds=False,
                                contact_time_star=nan, contact_time_s=nan, splash_fragments=0,
@@ -175,7 +179,8 @@ def _measure(series, fragments, states, sim, liq, contact_angle, diameter, speed
     wall = np.asarray(sim.positions)[sim.n_fluid:]
     wall = wall[wall[:, -1] > -2 * h]
     masses = np.asarray(sim.masses[: sim.n_fluid])
-    g = 9.80665
+    gravity = sim.scene.physics.gravity
+    g = STANDARD_GRAVITY if gravity is None else -float(gravity[-1])
 
     def surface(x: np.ndarray) -> float:
         a_lv, a_sl = regimes.interface_areas(x, wall, dx, h)
