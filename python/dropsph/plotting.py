@@ -265,8 +265,8 @@ _REGIME_MARKERS = dict(deposition=("s", "tab:grey"), recoil=("o", "tab:blue"), r
 def plot_impact_map(frame: Any, path: Optional[str] = None) -> Figure:
     """The impact map (:func:`dropsph.impact_map.impact_map`) against the
     references: (a) beta_max against We per liquid on the wettest wall, with
-    the 3D correlations of Laan et al. 2014 (per liquid, dashed) and Clanet
-    et al. 2004; (b) the regime of every case in the (We, contact angle)
+    the 3D correlations of Laan et al. 2014 (per liquid, dashed),
+    Pasandideh-Fard et al. 1996 (per liquid, dotted) and Clanet et al. 2004; (b) the regime of every case in the (We, contact angle)
     plane, one panel column per liquid, with Mundo et al. 1995's splash
     onset K = 57.7 (a dry smooth wall in air: the ambient gas that sets the
     threshold in reality is not modelled); (c) the energy budget at beta_max
@@ -303,8 +303,10 @@ def plot_impact_map(frame: Any, path: Optional[str] = None) -> Figure:
         re = [lq.reynolds(w, d0) for w in we_line]
         p = we_line * np.asarray(re) ** -0.4
         ax.plot(we_line, np.asarray(re) ** 0.2 * np.sqrt(p) / (1.24 + np.sqrt(p)), "--", color=c, lw=0.8)
+        pf = np.sqrt((we_line + 12) / (3 * (1 - math.cos(math.radians(theta0))) + 4 * we_line / np.sqrt(re)))
+        ax.plot(we_line, pf, ":", color=c, lw=0.8)
     ax.set(xscale="log", xlabel="We", ylabel="beta_max")
-    ax.set_title(f"(a) beta_max, {theta0:g} deg, {'/'.join(f'{d}D' for d in dims)} (dashed: Laan, 3D)", fontsize=9)
+    ax.set_title(f"(a) beta_max, {theta0:g} deg, {'/'.join(f'{d}D' for d in dims)} (3D: -- Laan, : Pasandideh-Fard)", fontsize=8)
     ax.legend(fontsize=7)
     for col, name in enumerate(liquids):
         ax = fig.add_subplot(grid[1, col])
