@@ -4,7 +4,8 @@
     python scripts/impact_map_study.py --dim 3 --resolution 20 --we 10 30 100 --angles 90 160 \
         --liquids water glycerol50 --out docs/impact_map
 
-Writes ``impact_map_<dim>d.csv`` (and ``.parquet``) in ``--out``, with the
+Writes ``impact_map_<dim>d.csv`` (and ``.parquet``) and the sampled series
+``impact_map_<dim>d_series.csv`` in ``--out``, with the
 command, date, core count and load in ``impact_map_<dim>d.txt``.
 """
 
@@ -36,16 +37,25 @@ def main() -> None:
     t0 = time.time()
     # one We at a time, saved as it finishes, so that a long 3D study keeps
     # what it measured if it is stopped
-    frames = []
+    frames, series = [], []
     for we in args.we:
         with tempfile.TemporaryDirectory() as tmp:
-            frames.append(impact_map.impact_map(we=[we], liquids=args.liquids, contact_angles=args.angles,
-                                                dims=(args.dim,), resolutions=(args.resolution,),
-                                                t_end_star=args.t_end, max_workers=args.workers, out=tmp))
+            part = impact_map.impact_map(we=[we], liquids=args.liquids, contact_angles=args.angles,
+                                         dims=(args.dim,), resolutions=(args.resolution,),
+                                         t_end_star=args.t_end, max_workers=args.workers, out=tmp)
+            path = os.path.join(tmp, "impact_map_series.csv")
+            s = pd.read_csv(path) if os.path.exists(path) else None  # absent if every worker died
+        if s is not None:
+            keys = part[["we", "liquid", "contact_angle_deg"]].reset_index(drop=True)
+            series.append(keys.iloc[s.case].reset_index(drop=True).join(s.drop(columns="case")))
+        frames.append(part)
         frame = pd.concat(frames, ignore_index=True).sort_values(["liquid", "contact_angle_deg", "we"],
                                                                  kind="stable")
         frame.to_csv(os.path.join(args.out, f"impact_map_{args.dim}d.csv"), index=False)
         frame.to_parquet(os.path.join(args.out, f"impact_map_{args.dim}d.parquet"), index=False)
+        if series:
+            pd.concat(series, ignore_index=True).to_csv(
+                os.path.join(args.out, f"impact_map_{args.dim}d_series.csv"), index=False)
     wall = time.time() - t0
     with open(os.path.join(args.out, f"impact_map_{args.dim}d.txt"), "w") as f:
         f.write(f"date: {datetime.date.today().isoformat()}\n")

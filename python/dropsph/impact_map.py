@@ -86,14 +86,15 @@ def impact_case(
     -------
     dict
         One row: the case, ``oh``, ``re``, ``speed_m_s``, ``beta_max``,
-        ``t_star_beta_max``, ``recoil_ratio`` (D* at t* = 10 over beta_max),
+        ``t_star_beta_max`` (of the first contact, for a drop that lands
+        again), ``recoil_ratio`` (D* at t* = 10 over beta_max),
         ``recoils``, ``rebounds``, ``contact_time_star`` and
         ``contact_time_s``, ``splash_fragments``, the energy shares at
         beta_max (``energy_kinetic``, ``energy_surface``, ``energy_gravity``,
         ``energy_dissipated``), ``regime``, ``steps``, ``n_fluid``,
         ``run_time_s``, ``particle_steps_per_s``, ``warnings`` and ``error``
         (empty when the run reached ``t_end_star``). The series are under
-        the private key ``_series`` (dropped by :func:`impact_map`).
+        the private key ``_series`` (written apart by :func:`impact_map`).
     """
     from . import analysis, scenes
     from .simulation import Simulation
@@ -165,9 +166,12 @@ def _measure(series: Dict[str, List[float]], fragments: List[np.ndarray], states
     if sim is None or t.size < 2:
         return out
     dx, h = sim.scene.dx, sim.smoothing_length
-    beta, t_beta = regimes.max_spread(t, d)
     lift = 2 * h - 0.5 * dx
     contact = regimes.contact_time(t, series["lowest_m"], lift)
+    # a drop that rebounds and lands again spreads a second time: beta_max
+    # belongs to the first contact
+    first = t < contact if math.isfinite(contact) else np.ones(t.size, dtype=bool)
+    beta, t_beta = regimes.max_spread(t[first], d[first])
     radius = regimes.SPLASH_RADIUS * beta * diameter / 2
     splash = max((regimes.splash_fragments(r, radius) for tk, r in zip(t, fragments) if tk <= regimes.SPLASH_T_STAR),
                  default=0)
@@ -218,7 +222,10 @@ def impact_map(
     max_workers : int, optional
         Processes of the local pool.
     out : str, optional
-        Folder for ``impact_map.csv`` and ``impact_map.parquet``.
+        Folder for ``impact_map.csv`` and ``impact_map.parquet``, and the
+        sampled series (t*, D*, lowest height in m, kinetic energy, share of
+        the largest cluster; ``case`` is the row number) in
+        ``impact_map_series.csv``.
     progress : bool
         Show a progress bar over the cases.
     **case_options
@@ -240,10 +247,14 @@ def impact_map(
              for d in dims for r in resolutions for lq in liquids for a in contact_angles for w in we]
     rows = map_cases(_map_row, [dict(c, _index=i) for i, c in enumerate(cases)], client=client,
                      max_workers=max_workers, progress=progress, label="impact map")
-    frame = pd.DataFrame(sorted(rows, key=lambda r: r["_index"])).drop(columns="_index")
+    rows = sorted(rows, key=lambda r: r["_index"])
+    series = [pd.DataFrame(dict(case=i, **r.pop("_series"))) for i, r in enumerate(rows) if "_series" in r]
+    frame = pd.DataFrame(rows).drop(columns="_index")
     if out is not None:
         frame.to_csv(os.path.join(out, "impact_map.csv"), index=False)
         frame.to_parquet(os.path.join(out, "impact_map.parquet"), index=False)
+        if series:
+            pd.concat(series, ignore_index=True).to_csv(os.path.join(out, "impact_map_series.csv"), index=False)
     return frame
 
 
@@ -251,7 +262,6 @@ def _map_row(case: Dict[str, Any]) -> Dict[str, Any]:
     options = dict(case)
     index = options.pop("_index")
     row = impact_case(**options)
-    row.pop("_series", None)
     row["_index"] = index
     return row
 
