@@ -44,6 +44,10 @@ def test_recoil_and_contact_time_of_synthetic_series():
     lowest = np.where((t >= 0.5) & (t < 4.0), 0.0, 1.0)
     assert regimes.contact_time(t, lowest, lift=0.5) == pytest.approx(4.0)
     assert math.isnan(regimes.contact_time(t, np.zeros_like(t), lift=0.5))
+    # a drop that lands again and spreads further: beta_max is the first contact's
+    again = np.where(t < 4.0, spread, 4.0)
+    assert regimes.max_spread(t, again, before=4.0) == pytest.approx((3.0, 2.0))
+    assert regimes.max_spread(t, again)[0] == 4.0
     assert regimes.regime(0, 4.0, True) == "rebound"
     assert regimes.regime(2, math.nan, True) == "splash"
     assert regimes.regime(0, math.nan, True) == "recoil"

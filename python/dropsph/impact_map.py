@@ -168,10 +168,7 @@ def _measure(series: Dict[str, List[float]], fragments: List[np.ndarray], states
     dx, h = sim.scene.dx, sim.smoothing_length
     lift = 2 * h - 0.5 * dx
     contact = regimes.contact_time(t, series["lowest_m"], lift)
-    # a drop that rebounds and lands again spreads a second time: beta_max
-    # belongs to the first contact
-    first = t < contact if math.isfinite(contact) else np.ones(t.size, dtype=bool)
-    beta, t_beta = regimes.max_spread(t[first], d[first])
+    beta, t_beta = regimes.max_spread(t, d, before=contact if math.isfinite(contact) else math.inf)
     radius = regimes.SPLASH_RADIUS * beta * diameter / 2
     splash = max((regimes.splash_fragments(r, radius) for tk, r in zip(t, fragments) if tk <= regimes.SPLASH_T_STAR),
                  default=0)

@@ -50,13 +50,17 @@ def main_liquid(labels: np.ndarray, share: float = MAIN_SHARE) -> np.ndarray:
     return (counts >= share * labels.size)[labels]
 
 
-def max_spread(t_star: Sequence[float], spread: Sequence[float]) -> Tuple[float, float]:
-    """beta_max = max D* and the t* at which it is first reached.
+def max_spread(t_star: Sequence[float], spread: Sequence[float], before: float = math.inf) -> Tuple[float, float]:
+    """beta_max = max D* before t* = ``before``, and the t* at which it is
+    first reached.
 
     Parameters
     ----------
     t_star, spread : sequence of float
         Sample times t* and the spread factor D* at each.
+    before : float
+        Only samples before this t* count: the contact time of a drop that
+        rebounds, so that its spreading when it lands again does not.
 
     Returns
     -------
@@ -64,6 +68,8 @@ def max_spread(t_star: Sequence[float], spread: Sequence[float]) -> Tuple[float,
         beta_max and its t* (NaN for an empty series).
     """
     t, d = np.asarray(t_star, float), np.asarray(spread, float)
+    keep = t < before
+    t, d = t[keep], d[keep]
     if d.size == 0 or not np.isfinite(d).any():
         return math.nan, math.nan
     k = int(np.nanargmax(d))
