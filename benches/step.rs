@@ -7,10 +7,10 @@
 //!     DROPSPH_BENCH_MAX=100000 cargo bench --bench step   # skip 1e6
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use dropsph::kernel::KernelKind;
+use dropsph::numerics::kernel::KernelKind;
 use dropsph::particles::Vector;
 use dropsph::scene::{Formulation, PhysicsConfig, SceneConfig};
-use dropsph::simulation::Simulation;
+use dropsph::step::simulation::Simulation;
 use std::time::Duration;
 
 /// Water column a x 2a in a tank of length 4a, wall 3 layers, dx chosen

@@ -8,25 +8,16 @@
 //! 2D and 3D through `const D: usize`. Nothing here depends on Python; the
 //! bindings live in `python/` behind the `python` feature.
 //!
-//! Modules, one per concept:
-//! - [`kernel`] cubic spline and Wendland C2 kernels
-//! - [`neighbours`] cell-linked-list search, periodic domains
-//! - [`eos`] Tait equation of state
-//! - [`riemann`] acoustic Riemann solver and the classical flux
-//! - [`equations`] the fused continuity/momentum/energy pair loop, gravity
-//! - [`viscosity`] Morris and Monaghan viscous terms
-//! - [`corrections`] Shepard density and kernel-gradient correction
-//! - [`surface_tension`] CSF (default) and IIF surface tension
-//! - [`walls`] Adami dummy-particle walls
-//! - [`xsph`] XSPH position correction
-//! - [`shifting`] particle shifting (optional, not in the paper)
-//! - [`integrator`] midpoint predictor-corrector and adaptive dt
-//! - [`pipeline`] passes, the shared context, timings
+//! Modules, grouped by the part of the method they belong to:
+//! - [`physics`] the terms of the equations, each with its pass: equation
+//!   of state, fluxes, the fluid pair loop, gravity, viscosity, surface
+//!   tension, walls, XSPH, shifting, damping, far field
+//! - [`numerics`] kernels, neighbour search, kernel-sum corrections
+//! - [`step`] the pass pipeline, integrators, time step, the stepping loop
+//!   with its guards and roll-back, checkpoints, diagnostics
 //! - [`scene`] scene description and validation
 //! - [`options`] the physics options: names, kinds, defaults, docs
-//! - [`simulation`] the stepping loop, guards and roll-back
-//! - [`diagnostics`] counters and finite-value checks
-//! - [`guards`] run-time stability guards (penetration, compression, clumping)
+//! - [`particles`] the particle arrays
 //! - [`error`] error types
 
 // Index loops over the D axes read more clearly than iterator chains here.
@@ -47,27 +38,13 @@ pub const MIN_PAR_LEN: usize = 128;
 /// on the split.
 pub const MIN_PAR_LEN_CHEAP: usize = 4096;
 
-pub mod corrections;
-pub mod diagnostics;
-pub mod eos;
-pub mod equations;
 pub mod error;
-pub mod far_field;
-pub mod guards;
-pub mod integrator;
-pub mod kernel;
-pub mod neighbours;
+pub mod numerics;
 pub mod options;
 pub mod particles;
-pub mod pipeline;
-pub mod riemann;
+pub mod physics;
 pub mod scene;
-pub mod shifting;
-pub mod simulation;
-pub mod surface_tension;
-pub mod viscosity;
-pub mod walls;
-pub mod xsph;
+pub mod step;
 
 #[cfg(feature = "python")]
 mod python;

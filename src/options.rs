@@ -14,10 +14,10 @@
 //! `SceneConfig::validate`, which sees the whole scene.
 
 use crate::error::SimError;
-use crate::pipeline::WallSlip;
+use crate::physics::surface_tension::SurfaceTensionModel;
+use crate::physics::viscosity::ViscosityModel;
 use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
-use crate::surface_tension::SurfaceTensionModel;
-use crate::viscosity::ViscosityModel;
+use crate::step::pipeline::WallSlip;
 
 /// What values an option takes.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,12 +6,12 @@
 //! it (docs/theory.md §13 gives the defaults the Python layer fills in).
 
 use crate::error::SimError;
-use crate::kernel::KernelKind;
-use crate::neighbours::{CellGrid, Domain};
+use crate::numerics::kernel::KernelKind;
+use crate::numerics::neighbours::{CellGrid, Domain};
 use crate::particles::Vector;
-use crate::pipeline::WallSlip;
-use crate::surface_tension::SurfaceTensionModel;
-use crate::viscosity::ViscosityModel;
+use crate::physics::surface_tension::SurfaceTensionModel;
+use crate::physics::viscosity::ViscosityModel;
+use crate::step::pipeline::WallSlip;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
@@ -393,8 +393,8 @@ impl<const D: usize> SceneConfig<D> {
         // penetration guard, which also holds between lattice sites)
         let mut grid = CellGrid::new(2.0 * self.h(), dom);
         grid.rebuild(&all, 0..nw);
-        let kernel = crate::kernel::Kernel::new(self.kernel, self.h(), D);
-        let critical = crate::guards::flat_wall_sum::<D>(&kernel, dx, 0.1);
+        let kernel = crate::numerics::kernel::Kernel::new(self.kernel, self.h(), D);
+        let critical = crate::step::guards::flat_wall_sum::<D>(&kernel, dx, 0.1);
         let vol = dx.powi(D as i32);
         let mut out = Vec::new();
         for (i, x) in self.fluid_positions.iter().enumerate() {

@@ -1,7 +1,7 @@
 """Kernel-gradient correction guard at system level (docs/theory.md §6.2 and 12).
 
 The exactness of L_i on linear fields and the guard's matrices are Rust
-unit tests (src/corrections.rs); here the guard is checked through what a
+unit tests (src/numerics/corrections.rs); here the guard is checked through what a
 user sees: the number of blended particles per step in
 ``sim.diagnostics()["gradient_correction_blended"]``, and finite, correct
 motion for near-singular configurations (an isolated particle, a pair, a

@@ -6,7 +6,7 @@ The rates are read from one very small step (cfl = 1e-4): the midpoint
 step gives (S^1 - S^0)/dt = R(S^0) + O(dt), and the O(dt) part, a few 1e-6
 of the rates here, is far below every difference tested. The Riemann
 solver's own unit tests (equal states, i <-> j symmetry, mean velocity,
-limiter sign) are Rust tests in src/riemann.rs.
+limiter sign) are Rust tests in src/physics/riemann.rs.
 
 What 5.2 and 4 state, and what is checked:
 * equal states (uniform density, any velocity): the Riemann continuity

@@ -1,10 +1,10 @@
 //! The `Engine` class: one simulation of either dimension.
 
 use super::convert::{scene_err, to_pyerr, vectors};
-use crate::kernel::KernelKind;
+use crate::numerics::kernel::KernelKind;
 use crate::particles::Vector;
 use crate::scene::SceneConfig;
-use crate::simulation::Simulation;
+use crate::step::simulation::Simulation;
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
 use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -78,14 +78,14 @@ pub fn get_num_threads() -> usize {
 /// The IIF force law F(R) (paper eq. 16) evaluated at R = r/h.
 #[pyfunction]
 pub fn iif_force_law(r_over_h: f64) -> f64 {
-    crate::surface_tension::force_law(r_over_h)
+    crate::physics::surface_tension::force_law(r_over_h)
 }
 
 /// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa,
 /// measured Laplace slope / sigma at kappa = 1).
 #[pyfunction]
 pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64, f64)> {
-    crate::surface_tension::iif::CALIBRATION.iter().map(|&(k, d, r, c, m)| (k.name(), d, r, c, m)).collect()
+    crate::physics::surface_tension::iif::CALIBRATION.iter().map(|&(k, d, r, c, m)| (k.name(), d, r, c, m)).collect()
 }
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
@@ -455,8 +455,8 @@ impl Engine {
             d.set_item("fluid_wall_pairs", s.ctx.neighbours.fluid_wall.total())?;
             d.set_item("active_walls", s.ctx.neighbours.active_walls.len())?;
             let r = s.scene.physics.far_field_radius.unwrap_or(f64::INFINITY);
-            d.set_item("far_field_frozen", crate::far_field::frozen_count(&s.ctx, r * r))?;
-            d.set_item("pressure_noise", crate::diagnostics::pressure_noise(&s.ctx))?;
+            d.set_item("far_field_frozen", crate::physics::far_field::frozen_count(&s.ctx, r * r))?;
+            d.set_item("pressure_noise", crate::step::diagnostics::pressure_noise(&s.ctx))?;
             let g = &s.guard_counters;
             d.set_item("max_compression", g.max_compression)?;
             d.set_item("min_pair_distance_dx", g.min_pair_distance)?;
@@ -488,7 +488,7 @@ impl Engine {
         pair_distance_error: Option<f64>,
         max_retries: Option<i64>,
     ) -> PyResult<()> {
-        let limit = crate::guards::MAX_RETRIES_LIMIT;
+        let limit = crate::step::guards::MAX_RETRIES_LIMIT;
         if let Some(n) = max_retries {
             if !(0..=limit as i64).contains(&n) {
                 return Err(scene_err("max_retries", format!("must be a whole number in 0..={limit}, got {n}")));

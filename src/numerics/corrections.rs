@@ -8,11 +8,11 @@
 //!   towards the identity where M is near-singular (free surface corners,
 //!   splash tips, isolated particles).
 
-use crate::diagnostics::Counters;
-use crate::kernel::Kernel;
-use crate::neighbours::Domain;
+use crate::numerics::kernel::Kernel;
+use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Matrix, Pass};
+use crate::step::diagnostics::Counters;
+use crate::step::pipeline::{Context, Matrix, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
@@ -235,7 +235,7 @@ impl<const D: usize> Pass<D> for ShepardPass {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
+    use crate::numerics::kernel::KernelKind;
 
     fn lattice_2d(n: i64, dx: f64, jitter: f64, seed: u64) -> Vec<Vector<2>> {
         let mut s = seed;

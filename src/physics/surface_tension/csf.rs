@@ -51,7 +51,7 @@
 
 use crate::error::SimError;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
 /// |n| h above which a normal counts as reliable (Morris 2000 uses 0.01 to

@@ -1,108 +1,10 @@
-//! Time integration: explicit midpoint predictor-corrector (docs/theory.md §9)
-//! and the adaptive time step with its four constraints.
+//! The state updates of the time integrators (docs/theory.md §9): the
+//! step start that the midpoint update starts from and a failed step rolls
+//! back to, and the kick, drift and density updates.
 
 use crate::particles::Vector;
-use crate::pipeline::Context;
+use crate::step::pipeline::Context;
 use rayon::prelude::*;
-
-/// Which constraint set the time step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DtCriterion {
-    Acoustic,
-    Viscous,
-    Force,
-    Capillary,
-}
-
-impl DtCriterion {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Acoustic => "acoustic (CFL)",
-            Self::Viscous => "viscous",
-            Self::Force => "force (acceleration)",
-            Self::Capillary => "capillary",
-        }
-    }
-}
-
-#[derive(Clone, Copy, Debug)]
-pub struct TimeStep {
-    pub dt: f64,
-    pub criterion: DtCriterion,
-    /// Index of the particle that set the acoustic or force limit.
-    pub particle: usize,
-    pub acoustic: f64,
-}
-
-/// dt = min(C h/(c + |v|)_min, 0.125 h^2/nu, 0.25 sqrt(h/|a|)_min,
-/// 0.25 sqrt(rho0 h^3 / (2 pi sigma))).
-pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> TimeStep {
-    let nf = ctx.particles.n_fluid;
-    let h = ctx.kernel.h;
-    let eos = &ctx.eos;
-    let p = &ctx.particles;
-    let (ac_idx, ac_dt) = (0..nf)
-        .into_par_iter()
-        .with_min_len(crate::MIN_PAR_LEN_CHEAP)
-        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
-        .reduce(
-            || (usize::MAX, f64::INFINITY),
-            |a, b| {
-                if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) {
-                    b
-                } else {
-                    a
-                }
-            },
-        );
-    let mut best = TimeStep { dt: ac_dt, criterion: DtCriterion::Acoustic, particle: ac_idx, acoustic: ac_dt };
-    if ctx.params.viscosity > 0.0 {
-        let nu = ctx.params.viscosity / eos.rest_density;
-        let dt = 0.125 * h * h / nu;
-        if dt < best.dt {
-            best = TimeStep { dt, criterion: DtCriterion::Viscous, particle: 0, ..best };
-        }
-    }
-    if use_acc && !ctx.rates.acc.is_empty() {
-        let (i, a_max) = ctx.rates.acc[..nf]
-            .par_iter()
-            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
-            .enumerate()
-            .map(|(i, a)| (i, a.norm()))
-            .reduce(
-                || (usize::MAX, 0.0),
-                |a, b| {
-                    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) {
-                        b
-                    } else {
-                        a
-                    }
-                },
-            );
-        if a_max > 0.0 {
-            let dt = 0.25 * (h / a_max).sqrt();
-            if dt < best.dt {
-                best = TimeStep { dt, criterion: DtCriterion::Force, particle: i, ..best };
-            }
-        }
-    } else {
-        let g = ctx.params.gravity.norm();
-        if g > 0.0 {
-            let dt = 0.25 * (h / g).sqrt();
-            if dt < best.dt {
-                best = TimeStep { dt, criterion: DtCriterion::Force, particle: 0, ..best };
-            }
-        }
-    }
-    if ctx.params.surface_tension > 0.0 {
-        let dt =
-            0.25 * (eos.rest_density * h * h * h / (2.0 * std::f64::consts::PI * ctx.params.surface_tension)).sqrt();
-        if dt < best.dt {
-            best = TimeStep { dt, criterion: DtCriterion::Capillary, particle: 0, ..best };
-        }
-    }
-    best
-}
 
 /// The state at the start of a step: the base of the midpoint update and
 /// the roll-back point when a step fails.
@@ -262,25 +164,4 @@ pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
                 dom.wrap(x);
             }
         });
-}
-
-/// Velocity damping v <- (1 - d) v after every step: relaxes a scene to
-/// rest before the run proper (docs/theory.md §10.2 uses d = 0.02).
-pub struct DampingPass {
-    pub fraction: f64,
-}
-
-impl<const D: usize> crate::pipeline::Pass<D> for DampingPass {
-    fn name(&self) -> &'static str {
-        "damping"
-    }
-    fn effects(&self) -> Vec<&'static str> {
-        vec!["damping"]
-    }
-    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
-        let keep = 1.0 - self.fraction;
-        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|v| *v *= keep);
-        Ok(())
-    }
 }

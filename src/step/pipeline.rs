@@ -7,12 +7,12 @@
 //! time nor memory. Each pass names the effects it computes, so `passes()`
 //! tells a user exactly what runs, even where terms share a fused loop.
 
-use crate::diagnostics::Counters;
-use crate::eos::Tait;
 use crate::error::SimError;
-use crate::kernel::Kernel;
-use crate::neighbours::NeighbourLists;
+use crate::numerics::kernel::Kernel;
+use crate::numerics::neighbours::NeighbourLists;
 use crate::particles::{Particles, Vector};
+use crate::physics::eos::Tait;
+use crate::step::diagnostics::Counters;
 use nalgebra::SMatrix;
 use std::time::Instant;
 
@@ -33,7 +33,7 @@ pub struct Params<const D: usize> {
     /// Dynamic viscosity mu (Pa s); 0 when viscosity is off.
     pub viscosity: f64,
     /// The discrete form of the viscous force (read only when viscosity is on).
-    pub viscosity_model: crate::viscosity::ViscosityModel,
+    pub viscosity_model: crate::physics::viscosity::ViscosityModel,
     pub wall_slip: WallSlip,
     /// Monaghan artificial viscosity alpha and beta.
     pub av_alpha: f64,
@@ -126,7 +126,7 @@ pub struct Context<const D: usize> {
     /// Kernel-gradient correction matrices L_i (fluid only); empty if off.
     pub correction: Vec<Matrix<D>>,
     /// CSF normals and curvatures (fluid only); empty unless CSF is on.
-    pub surface: crate::surface_tension::SurfaceFields<D>,
+    pub surface: crate::physics::surface_tension::SurfaceFields<D>,
     /// Virial pressure of a pairwise surface-tension model (fluid only);
     /// empty unless one is on.
     pub virial_pressure: Vec<f64>,

@@ -4,8 +4,8 @@
 //! excluded.
 
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
-use crate::riemann::{Flux, SideState};
+use crate::physics::riemann::{Flux, SideState};
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
 /// The pairs an XSPH sum takes: inside the kernel support (the Verlet lists
@@ -19,7 +19,7 @@ struct PairRange {
 }
 
 impl PairRange {
-    fn new(kernel: &crate::kernel::Kernel) -> Self {
+    fn new(kernel: &crate::numerics::kernel::Kernel) -> Self {
         let min_r = 1e-6 * kernel.h;
         Self { min_r2: min_r * min_r, max_r2: kernel.support() * kernel.support() }
     }
@@ -189,12 +189,12 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
                 }
                 let si = state(i);
                 let w = kernel.w(r2.sqrt());
-                if !crate::far_field::beyond(&p.positions[i], far2) {
+                if !crate::physics::far_field::beyond(&p.positions[i], far2) {
                     gather += force[i] * (eps2 * v_j * w * flux.xsph_weight(&si, &sj));
                 }
                 row += eps2 * (p.masses[i] / p.densities[i]) * w * flux.xsph_weight(&sj, &si);
             }
-            if crate::far_field::beyond(&p.positions[j], far2) {
+            if crate::physics::far_field::beyond(&p.positions[j], far2) {
                 row = 0.0;
             }
             *acc += (gather - force[j] * row) / p.masses[j];
@@ -206,9 +206,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
+    use crate::numerics::kernel::KernelKind;
     use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
-    use crate::simulation::Simulation;
+    use crate::step::simulation::Simulation;
 
     fn uniform(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -238,7 +238,7 @@ mod tests {
             formulation: Formulation::Riemann,
             xsph: 0.3,
             surface_tension: Some(0.07),
-            surface_tension_model: crate::surface_tension::SurfaceTensionModel::IifPaper,
+            surface_tension_model: crate::physics::surface_tension::SurfaceTensionModel::IifPaper,
             xsph_energy_consistent: consistent,
             gravity: vec![0.0, -9.81],
             sound_speed: Some(20.0),

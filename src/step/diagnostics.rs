@@ -190,7 +190,7 @@ impl<const D: usize> FieldCheck<'_, D> {
 /// Computed on demand (for `diagnostics()`), never inside a step. The sum
 /// over particles is sequential in particle order, so the number does not
 /// depend on the thread count.
-pub fn pressure_noise<const D: usize>(ctx: &crate::pipeline::Context<D>) -> f64 {
+pub fn pressure_noise<const D: usize>(ctx: &crate::step::pipeline::Context<D>) -> f64 {
     let p = &ctx.particles;
     let nl = &ctx.neighbours;
     let kernel = ctx.kernel;

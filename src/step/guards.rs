@@ -5,7 +5,7 @@
 //! warning or fails the step, which the simulation then rolls back.
 
 use crate::error::SimError;
-use crate::pipeline::Context;
+use crate::step::pipeline::Context;
 use rayon::prelude::*;
 
 /// Thresholds, relative to dx or rho0, and how often a failed step is
@@ -73,7 +73,7 @@ impl<const D: usize> Context<D> {
 /// The smallest wall kernel sum sum_w V_w W over points `depth` dx below
 /// the surface of a flat, thick wall on the dx lattice (over lateral offsets
 /// of 0, 1/4 and 1/2 dx): the threshold of the penetration test.
-pub fn flat_wall_sum<const D: usize>(kernel: &crate::kernel::Kernel, dx: f64, depth: f64) -> f64 {
+pub fn flat_wall_sum<const D: usize>(kernel: &crate::numerics::kernel::Kernel, dx: f64, depth: f64) -> f64 {
     let n = (kernel.support() / dx).ceil() as i64 + 2;
     let vol = dx.powi(D as i32);
     let mut best = f64::INFINITY;
@@ -280,7 +280,7 @@ pub fn check<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{Kernel, KernelKind};
+    use crate::numerics::kernel::{Kernel, KernelKind};
 
     /// Warning values are printed with enough digits to differ from the
     /// threshold they crossed.

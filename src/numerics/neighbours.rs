@@ -419,6 +419,23 @@ impl<const D: usize> NeighbourLists<D> {
     }
 }
 
+/// Neighbour search as a pass (first in every evaluation).
+pub struct NeighbourPass;
+
+impl<const D: usize> crate::step::pipeline::Pass<D> for NeighbourPass {
+    fn name(&self) -> &'static str {
+        "neighbours"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["neighbour_search"]
+    }
+    fn run(&mut self, ctx: &mut crate::step::pipeline::Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid;
+        ctx.neighbours.update(&ctx.particles.positions, nf);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

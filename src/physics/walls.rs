@@ -11,8 +11,8 @@
 //! extrapolated; every other wall particle keeps the state of a wall without
 //! fluid support, which is what the extrapolation would give it.
 
-use crate::diagnostics::Counters;
-use crate::pipeline::{Context, Pass};
+use crate::step::diagnostics::Counters;
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
 pub struct WallStatePass<const D: usize> {

@@ -15,7 +15,7 @@
 //! pass stops the particles that crossed it during the step.
 
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

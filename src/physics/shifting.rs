@@ -10,7 +10,7 @@
 //! particles only slide along the surface.
 
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
 pub struct ShiftingPass {

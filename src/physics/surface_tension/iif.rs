@@ -7,9 +7,9 @@
 //! (`strengths`), so a user never hand-tunes s.
 
 use crate::error::SimError;
-use crate::kernel::KernelKind;
+use crate::numerics::kernel::KernelKind;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Context, Pass};
 use rayon::prelude::*;
 
 /// The force law F(R).

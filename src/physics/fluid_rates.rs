@@ -1,6 +1,6 @@
 //! The fused fluid pair loop: continuity, momentum (pressure flux,
 //! artificial and physical viscosity) and, when asked, internal energy
-//! (docs/theory.md §5.1-5.4, paper eq. 3), plus the gravity pass.
+//! (docs/theory.md §5.1-5.4, paper eq. 3).
 //!
 //! One gather loop per fluid particle walks its fluid and wall neighbours
 //! in list order and writes only its own rates, so sums are identical on
@@ -8,11 +8,11 @@
 //! `KGC`) are compile-time parameters: an effect that is off is not in the
 //! compiled loop at all.
 
-use crate::diagnostics::Counters;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
-use crate::riemann::{Flux, SideState};
-use crate::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
+use crate::physics::riemann::{Flux, SideState};
+use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
+use crate::step::diagnostics::Counters;
+use crate::step::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
 use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
@@ -424,31 +424,13 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
     }
 }
 
-/// Adds the body force g to every fluid particle.
-pub struct GravityPass;
-
-impl<const D: usize> Pass<D> for GravityPass {
-    fn name(&self) -> &'static str {
-        "gravity"
-    }
-    fn effects(&self) -> Vec<&'static str> {
-        vec!["gravity"]
-    }
-    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let g = ctx.params.gravity;
-        let nf = ctx.particles.n_fluid;
-        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a += g);
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
-    use crate::riemann::{ClassicFlux, RiemannFlux};
+    use crate::numerics::kernel::KernelKind;
+    use crate::physics::riemann::{ClassicFlux, RiemannFlux};
     use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
-    use crate::simulation::Simulation;
+    use crate::step::simulation::Simulation;
 
     /// A small 2D dam break (column 12 x 24 particles in a tank with three
     /// wall layers), stepped a little so that velocities are not zero.
