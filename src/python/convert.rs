@@ -2,10 +2,11 @@
 
 use super::{DivergenceError, SceneError, StabilityError};
 use crate::error::SimError;
+use crate::numerics::kernel::KernelKind;
 use crate::options::{self, NoneMeans, OptionKind, Value, PHYSICS_OPTIONS};
 use crate::particles::Vector;
-use crate::scene::PhysicsConfig;
-use numpy::PyReadonlyArray2;
+use crate::scene::{PhysicsConfig, SceneConfig};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -149,4 +150,50 @@ pub fn physics_options(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         out.append(d)?;
     }
     Ok(out)
+}
+
+/// The scene of an engine, from the arrays and options it is given.
+#[allow(clippy::too_many_arguments)]
+pub fn scene<const D: usize>(
+    dx: f64,
+    smoothing_ratio: f64,
+    kernel: KernelKind,
+    rest_density: f64,
+    fluid_positions: &PyReadonlyArray2<'_, f64>,
+    fluid_velocities: &PyReadonlyArray2<'_, f64>,
+    fluid_densities: &PyReadonlyArray1<'_, f64>,
+    fluid_masses: &PyReadonlyArray1<'_, f64>,
+    wall_positions: &PyReadonlyArray2<'_, f64>,
+    domain: Option<(Vec<f64>, Vec<f64>)>,
+    periodic: Vec<bool>,
+    phys: crate::scene::PhysicsConfig,
+) -> PyResult<SceneConfig<D>> {
+    let domain = match domain {
+        None => None,
+        Some((lo, hi)) => {
+            if lo.len() != D || hi.len() != D {
+                return Err(scene_err("domain", format!("lo and hi need {D} components")));
+            }
+            Some((Vector::<D>::from_column_slice(&lo), Vector::<D>::from_column_slice(&hi)))
+        }
+    };
+    if periodic.len() != D {
+        return Err(scene_err("periodic", format!("needs {D} flags, got {}", periodic.len())));
+    }
+    let mut per = [false; D];
+    per.copy_from_slice(&periodic);
+    Ok(SceneConfig {
+        dx,
+        smoothing_ratio,
+        kernel,
+        rest_density,
+        fluid_positions: vectors::<D>("fluid_positions", fluid_positions)?,
+        fluid_velocities: vectors::<D>("fluid_velocities", fluid_velocities)?,
+        fluid_densities: fluid_densities.as_array().to_vec(),
+        fluid_masses: fluid_masses.as_array().to_vec(),
+        wall_positions: vectors::<D>("wall_positions", wall_positions)?,
+        domain,
+        periodic: per,
+        physics: phys,
+    })
 }

@@ -1,17 +1,13 @@
 //! The `Engine` class: one simulation of either dimension.
 
 use super::convert::{scene_err, to_pyerr, vectors};
+use super::functions::{in_pool, internal};
+use super::views::{Buffer, Lend};
 use crate::numerics::kernel::KernelKind;
-use crate::particles::Vector;
-use crate::scene::SceneConfig;
 use crate::step::simulation::Simulation;
-use numpy::ndarray::{ArrayView1, ArrayView2};
-use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
-use numpy::{Element, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::sync::{Arc, Mutex};
 
 enum Inner {
     D2(Box<Simulation<2>>),
@@ -27,137 +23,24 @@ macro_rules! with_sim {
     };
 }
 
-/// The thread pool the engine steps in. None = rayon's global pool, which
-/// follows RAYON_NUM_THREADS.
-static POOL: Mutex<Option<Arc<rayon::ThreadPool>>> = Mutex::new(None);
-
-/// Run `f` on the configured pool. A panic inside the core is caught here
-/// and returned as an error message, so it never crosses into Python as a
-/// crash.
-fn in_pool<T: Send>(f: impl FnOnce() -> T + Send) -> Result<T, String> {
-    let pool = POOL.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || match pool {
-        Some(p) => p.install(f),
-        None => f(),
-    }));
-    r.map_err(|e| {
-        e.downcast_ref::<String>()
-            .cloned()
-            .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
-            .unwrap_or_else(|| "unknown panic".into())
-    })
-}
-
-fn internal(msg: String) -> PyErr {
-    pyo3::exceptions::PyRuntimeError::new_err(format!("dropsph internal error (please report): {msg}"))
-}
-
-/// Set the number of worker threads used by every simulation.
-#[pyfunction]
-pub fn set_num_threads(n: usize) -> PyResult<()> {
-    if n == 0 {
-        return Err(PyValueError::new_err("set_num_threads: n must be >= 1"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(n)
-        .build()
-        .map_err(|e| PyValueError::new_err(format!("set_num_threads: {e}")))?;
-    *POOL.lock().unwrap() = Some(Arc::new(pool));
-    Ok(())
-}
-
-/// The number of worker threads currently used.
-#[pyfunction]
-pub fn get_num_threads() -> usize {
-    match POOL.lock().unwrap().as_ref() {
-        Some(p) => p.current_num_threads(),
-        None => rayon::current_num_threads(),
-    }
-}
-
-/// The IIF force law F(R) (paper eq. 16) evaluated at R = r/h.
-#[pyfunction]
-pub fn iif_force_law(r_over_h: f64) -> f64 {
-    crate::physics::surface_tension::force_law(r_over_h)
-}
-
-/// The stored IIF calibration table: list of (kernel, dim, h/dx, kappa,
-/// measured Laplace slope / sigma at kappa = 1).
-#[pyfunction]
-pub fn iif_calibration() -> Vec<(&'static str, usize, f64, f64, f64)> {
-    crate::physics::surface_tension::iif::CALIBRATION.iter().map(|&(k, d, r, c, m)| (k.name(), d, r, c, m)).collect()
+/// A numpy view of one of the simulation's buffers (`$s` binds the
+/// simulation of either dimension); `optional`: None when the buffer is
+/// empty (the effect that fills it is off).
+macro_rules! view {
+    ($slf:expr, $s:ident => $buffer:expr) => {{
+        let raw = with_sim!(&$slf.borrow().inner, $s => Buffer::raw(&$buffer[..]));
+        raw.lend($slf)
+    }};
+    (optional $slf:expr, $s:ident => $buffer:expr) => {{
+        let raw = with_sim!(&$slf.borrow().inner, $s => Buffer::raw(&$buffer[..]));
+        (raw.len() > 0).then(|| raw.lend($slf))
+    }};
 }
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
 #[pyclass(module = "dropsph._core")]
 pub struct Engine {
     inner: Inner,
-}
-
-/// Lend `len * width` f64/u8/u64 values at `ptr` to numpy, read-only,
-/// with the engine object as the owner.
-fn view2<'py>(owner: &Bound<'py, Engine>, ptr: *const f64, rows: usize, cols: usize) -> Bound<'py, PyArray2<f64>> {
-    // SAFETY: the buffer belongs to the engine, is never reallocated
-    // (particle storage is sized once), and the array keeps the engine alive
-    // through its base object, so the pointer stays valid as long as the view.
-    let view = unsafe { ArrayView2::from_shape_ptr((rows, cols), ptr) };
-    let arr = unsafe { PyArray2::borrow_from_array(&view, owner.clone().into_any()) };
-    // SAFETY: clearing the WRITEABLE flag of an array we just created.
-    unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
-    arr
-}
-
-fn view1<'py, T: Element>(owner: &Bound<'py, Engine>, data: &[T]) -> Bound<'py, PyArray1<T>> {
-    // SAFETY: as in `view2`.
-    let view = unsafe { ArrayView1::from_shape_ptr(data.len(), data.as_ptr()) };
-    let arr = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
-    unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
-    arr
-}
-
-#[allow(clippy::too_many_arguments)]
-fn build<const D: usize>(
-    dx: f64,
-    smoothing_ratio: f64,
-    kernel: KernelKind,
-    rest_density: f64,
-    fluid_positions: &PyReadonlyArray2<'_, f64>,
-    fluid_velocities: &PyReadonlyArray2<'_, f64>,
-    fluid_densities: &PyReadonlyArray1<'_, f64>,
-    fluid_masses: &PyReadonlyArray1<'_, f64>,
-    wall_positions: &PyReadonlyArray2<'_, f64>,
-    domain: Option<(Vec<f64>, Vec<f64>)>,
-    periodic: Vec<bool>,
-    phys: crate::scene::PhysicsConfig,
-) -> PyResult<SceneConfig<D>> {
-    let domain = match domain {
-        None => None,
-        Some((lo, hi)) => {
-            if lo.len() != D || hi.len() != D {
-                return Err(scene_err("domain", format!("lo and hi need {D} components")));
-            }
-            Some((Vector::<D>::from_column_slice(&lo), Vector::<D>::from_column_slice(&hi)))
-        }
-    };
-    if periodic.len() != D {
-        return Err(scene_err("periodic", format!("needs {D} flags, got {}", periodic.len())));
-    }
-    let mut per = [false; D];
-    per.copy_from_slice(&periodic);
-    Ok(SceneConfig {
-        dx,
-        smoothing_ratio,
-        kernel,
-        rest_density,
-        fluid_positions: vectors::<D>("fluid_positions", fluid_positions)?,
-        fluid_velocities: vectors::<D>("fluid_velocities", fluid_velocities)?,
-        fluid_densities: fluid_densities.as_array().to_vec(),
-        fluid_masses: fluid_masses.as_array().to_vec(),
-        wall_positions: vectors::<D>("wall_positions", wall_positions)?,
-        domain,
-        periodic: per,
-        physics: phys,
-    })
 }
 
 #[pymethods]
@@ -189,7 +72,7 @@ impl Engine {
         // one scene builder, dispatched once on the dimension
         macro_rules! make {
             ($d:literal, $variant:ident) => {{
-                let sc = build::<$d>(
+                let sc = super::convert::scene::<$d>(
                     dx,
                     smoothing_ratio,
                     kind,
@@ -298,99 +181,53 @@ impl Engine {
 
     #[getter]
     fn positions<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        let e = slf.borrow();
-        let (ptr, n, d) = with_sim!(&e.inner, s => {
-            let p = &s.ctx.particles.positions;
-            (p.as_ptr() as *const f64, p.len(), s.ctx.particles.positions.first().map_or(0, |v| v.len()))
-        });
-        drop(e);
-        view2(slf, ptr, n, d)
+        view!(slf, s => s.ctx.particles.positions)
     }
     #[getter]
     fn velocities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        let e = slf.borrow();
-        let (ptr, n, d) = with_sim!(&e.inner, s => {
-            let p = &s.ctx.particles.velocities;
-            (p.as_ptr() as *const f64, p.len(), p.first().map_or(0, |v| v.len()))
-        });
-        drop(e);
-        view2(slf, ptr, n, d)
+        view!(slf, s => s.ctx.particles.velocities)
     }
     #[getter]
     fn densities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.densities.as_ptr(), s.ctx.particles.densities.len()));
-        drop(e);
-        // SAFETY: see view2; the slice is rebuilt from the engine's own buffer.
-        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+        view!(slf, s => s.ctx.particles.densities)
     }
     #[getter]
     fn pressures<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.pressures.as_ptr(), s.ctx.particles.pressures.len()));
-        drop(e);
-        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+        view!(slf, s => s.ctx.particles.pressures)
     }
     /// Virial pressure of the pairwise surface-tension model (fluid only);
     /// None unless one is on.
     #[getter]
     fn virial_pressures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.virial_pressure.as_ptr(), s.ctx.virial_pressure.len()));
-        drop(e);
-        (n > 0).then(|| view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+        view!(optional slf, s => s.ctx.virial_pressure)
     }
     /// CSF curvature kappa_i = div n^ in 1/m (fluid only); None unless CSF is on.
     #[getter]
     fn curvatures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.surface.curvature.as_ptr(), s.ctx.surface.curvature.len()));
-        drop(e);
-        (n > 0).then(|| view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+        view!(optional slf, s => s.ctx.surface.curvature)
     }
     /// CSF colour-gradient normals n_i in 1/m (fluid only, pointing out of
     /// the liquid); None unless CSF is on.
     #[getter]
     fn surface_normals<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
-        let e = slf.borrow();
-        let (ptr, n, d) = with_sim!(&e.inner, s => {
-            let v = &s.ctx.surface.normal;
-            (v.as_ptr() as *const f64, v.len(), v.first().map_or(0, |x| x.len()))
-        });
-        drop(e);
-        (n > 0).then(|| view2(slf, ptr, n, d))
+        view!(optional slf, s => s.ctx.surface.normal)
     }
     #[getter]
     fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.masses.as_ptr(), s.ctx.particles.masses.len()));
-        drop(e);
-        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+        view!(slf, s => s.ctx.particles.masses)
     }
     #[getter]
     fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.kinds.as_ptr(), s.ctx.particles.kinds.len()));
-        drop(e);
-        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+        view!(slf, s => s.ctx.particles.kinds)
     }
     #[getter]
     fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.ids.as_ptr(), s.ctx.particles.ids.len()));
-        drop(e);
-        view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) })
+        view!(slf, s => s.ctx.particles.ids)
     }
     /// Specific internal energy view, or None when the energy equation is off.
     #[getter]
     fn energies<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        let e = slf.borrow();
-        let (ptr, n) = with_sim!(&e.inner, s => (s.ctx.particles.energies.as_ptr(), s.ctx.particles.energies.len()));
-        drop(e);
-        if n == 0 {
-            return None;
-        }
-        Some(view1(slf, unsafe { std::slice::from_raw_parts(ptr, n) }))
+        view!(optional slf, s => s.ctx.particles.energies)
     }
 
     /// Replace the fluid velocities (shape (n_fluid, dim), finite).
@@ -442,31 +279,7 @@ impl Engine {
 
     /// Counters and current diagnostics.
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        with_sim!(&self.inner, s => {
-            let c = s.ctx.counters.snapshot();
-            d.set_item("coincident_pairs", c[0])?;
-            d.set_item("gradient_correction_blended", c[1])?;
-            d.set_item("gradient_correction_blended_total", c[2])?;
-            d.set_item("eos_clamps", c[3])?;
-            d.set_item("dt_criterion", s.last_step.criterion.name())?;
-            d.set_item("dt_acoustic", s.last_step.acoustic)?;
-            d.set_item("fluid_fluid_pairs", s.ctx.neighbours.fluid_fluid.total())?;
-            d.set_item("fluid_wall_pairs", s.ctx.neighbours.fluid_wall.total())?;
-            d.set_item("active_walls", s.ctx.neighbours.active_walls.len())?;
-            let r = s.scene.physics.far_field_radius.unwrap_or(f64::INFINITY);
-            d.set_item("far_field_frozen", crate::physics::far_field::frozen_count(&s.ctx, r * r))?;
-            d.set_item("pressure_noise", crate::step::diagnostics::pressure_noise(&s.ctx))?;
-            let g = &s.guard_counters;
-            d.set_item("max_compression", g.max_compression)?;
-            d.set_item("min_pair_distance_dx", g.min_pair_distance)?;
-            d.set_item("compression_warnings", g.compression_warnings)?;
-            d.set_item("pair_distance_warnings", g.pair_distance_warnings)?;
-            d.set_item("step_retries", s.step_retries)?;
-            d.set_item("retried_steps", s.retried_steps)?;
-            d.set_item("dt_retry_cap", s.dt_cap.is_finite().then_some(s.dt_cap))?;
-        });
-        Ok(d)
+        with_sim!(&self.inner, s => super::diagnostics::diagnostics(py, s))
     }
 
     /// Guard warnings since the last call: [(hazard, step, message)].
@@ -488,25 +301,10 @@ impl Engine {
         pair_distance_error: Option<f64>,
         max_retries: Option<i64>,
     ) -> PyResult<()> {
-        let limit = crate::step::guards::MAX_RETRIES_LIMIT;
-        if let Some(n) = max_retries {
-            if !(0..=limit as i64).contains(&n) {
-                return Err(scene_err("max_retries", format!("must be a whole number in 0..={limit}, got {n}")));
-            }
-        }
-        for (name, v) in [
-            ("penetration", penetration),
-            ("compression_warn", compression_warn),
-            ("compression_error", compression_error),
-            ("pair_distance_warn", pair_distance_warn),
-            ("pair_distance_error", pair_distance_error),
-        ] {
-            if let Some(v) = v {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(scene_err(name, format!("must be a finite number >= 0, got {v}")));
-                }
-            }
-        }
+        super::diagnostics::check_guard_limits(
+            [penetration, compression_warn, compression_error, pair_distance_warn, pair_distance_error],
+            max_retries,
+        )?;
         with_sim!(&mut self.inner, s => {
             let l = &mut s.guard_limits;
             if let Some(v) = penetration { l.penetration = v; }
@@ -527,17 +325,7 @@ impl Engine {
     /// Internal: the guard limits, by the names of `set_guard_limits`
     /// (checkpoints).
     fn guard_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        with_sim!(&self.inner, s => {
-            let l = &s.guard_limits;
-            d.set_item("penetration", l.penetration)?;
-            d.set_item("compression_warn", l.compression_warn)?;
-            d.set_item("compression_error", l.compression_error)?;
-            d.set_item("pair_distance_warn", l.pair_distance_warn)?;
-            d.set_item("pair_distance_error", l.pair_distance_error)?;
-            d.set_item("max_retries", l.max_retries)?;
-        });
-        Ok(d)
+        with_sim!(&self.inner, s => super::diagnostics::guard_limits(py, &s.guard_limits))
     }
 
     /// Internal: (adaptive dt, recovery cap or None, step retries, retried
@@ -591,21 +379,7 @@ impl Engine {
             return Err(scene_err("checkpoint", "cached rates do not match the scene"));
         }
         let (dr, e) = (drho.as_array().to_vec(), de.as_array().to_vec());
-        macro_rules! go {
-            ($s:expr, $d:literal) => {{
-                let a = vectors::<$d>("acc", &acc)?;
-                let x = if xsph.shape()[0] == 0 { Vec::new() } else { vectors::<$d>("xsph", &xsph)? };
-                if ($s.ctx.rates.de.len() != e.len()) || ($s.ctx.rates.xsph.len() != x.len()) {
-                    return Err(scene_err("checkpoint", "cached rates do not match the physics switches"));
-                }
-                $s.restore_rates(&a, &dr, &e, &x)
-            }};
-        }
-        match &mut self.inner {
-            Inner::D2(s) => go!(s, 2),
-            Inner::D3(s) => go!(s, 3),
-        }
-        Ok(())
+        with_sim!(&mut self.inner, s => super::checkpoint::restore_rates(s, &acc, &dr, &e, &xsph))
     }
 
     /// Internal: positions at the last neighbour-list build (checkpoints).
@@ -655,23 +429,8 @@ impl Engine {
         }
         let c = [counters[0], counters[1], counters[2], counters[3]];
         let (rho, p, e) = (densities.as_array().to_vec(), pressures.as_array().to_vec(), energies.as_array().to_vec());
-        match &mut self.inner {
-            Inner::D2(s) => {
-                if !e.is_empty() && e.len() != n {
-                    return Err(scene_err("checkpoint", "energies do not match"));
-                }
-                let (x, v) = (vectors::<2>("positions", &positions)?, vectors::<2>("velocities", &velocities)?);
-                s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
-            }
-            Inner::D3(s) => {
-                if !e.is_empty() && e.len() != n {
-                    return Err(scene_err("checkpoint", "energies do not match"));
-                }
-                let (x, v) = (vectors::<3>("positions", &positions)?, vectors::<3>("velocities", &velocities)?);
-                s.restore_state(&x, &v, &rho, &p, &e, time, steps, dt, dt0_acoustic, c)
-            }
-        }
-        Ok(())
+        let state = super::checkpoint::State { rho: &rho, p: &p, e: &e, time, steps, dt, dt0_acoustic, counters: c };
+        with_sim!(&mut self.inner, s => super::checkpoint::restore_state(s, &positions, &velocities, state))
     }
 
     fn kinetic_energy(&self) -> f64 {

@@ -5,8 +5,12 @@
 //! buffers to numpy as read-only views owned by the engine object, and maps
 //! each [`SimError`] variant onto its own Python exception class.
 
+mod checkpoint;
 mod convert;
+mod diagnostics;
 mod engine;
+mod functions;
+mod views;
 
 use pyo3::prelude::*;
 
@@ -37,10 +41,10 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DivergenceError", py.get_type::<DivergenceError>())?;
     m.add("StabilityError", py.get_type::<StabilityError>())?;
     m.add_class::<engine::Engine>()?;
-    m.add_function(wrap_pyfunction!(engine::set_num_threads, m)?)?;
-    m.add_function(wrap_pyfunction!(engine::get_num_threads, m)?)?;
-    m.add_function(wrap_pyfunction!(engine::iif_force_law, m)?)?;
-    m.add_function(wrap_pyfunction!(engine::iif_calibration, m)?)?;
+    m.add_function(wrap_pyfunction!(functions::set_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(functions::get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(functions::iif_force_law, m)?)?;
+    m.add_function(wrap_pyfunction!(functions::iif_calibration, m)?)?;
     m.add_function(wrap_pyfunction!(convert::physics_options, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

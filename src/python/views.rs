@@ -1,0 +1,92 @@
+//! Zero-copy numpy views of the engine's buffers.
+//!
+//! A view borrows the buffer in place and keeps the engine object alive
+//! through its base object; it is read-only, since the state changes only
+//! through the engine's methods.
+
+use super::engine::Engine;
+use crate::particles::Vector;
+use numpy::ndarray::{ArrayView1, ArrayView2};
+use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
+use numpy::{Element, PyArray1, PyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// A buffer of scalars, lent as an array of shape (len,).
+pub struct Scalars<T> {
+    ptr: *const T,
+    len: usize,
+}
+
+/// A buffer of D-vectors, lent as an array of shape (len, D).
+pub struct Vectors {
+    ptr: *const f64,
+    len: usize,
+    cols: usize,
+}
+
+/// A buffer the engine owns, located by pointer and shape.
+pub trait Buffer {
+    type Raw: Lend;
+    fn raw(&self) -> Self::Raw;
+}
+
+/// What a located buffer becomes in numpy.
+pub trait Lend {
+    type Array;
+    fn len(&self) -> usize;
+    /// The read-only view, owned by `owner`.
+    fn lend<'py>(self, owner: &Bound<'py, Engine>) -> Bound<'py, Self::Array>;
+}
+
+macro_rules! scalar_buffer {
+    ($($t:ty),*) => {$(
+        impl Buffer for [$t] {
+            type Raw = Scalars<$t>;
+            fn raw(&self) -> Scalars<$t> {
+                Scalars { ptr: self.as_ptr(), len: self.len() }
+            }
+        }
+    )*};
+}
+scalar_buffer!(f64, u8, u64);
+
+impl<const D: usize> Buffer for [Vector<D>] {
+    type Raw = Vectors;
+    fn raw(&self) -> Vectors {
+        // a Vector<D> is D contiguous f64 (nalgebra's column storage)
+        Vectors { ptr: self.as_ptr() as *const f64, len: self.len(), cols: if self.is_empty() { 0 } else { D } }
+    }
+}
+
+impl<T: Element> Lend for Scalars<T> {
+    type Array = PyArray1<T>;
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn lend<'py>(self, owner: &Bound<'py, Engine>) -> Bound<'py, PyArray1<T>> {
+        // SAFETY: the buffer belongs to the engine, is never reallocated
+        // (particle storage is sized once), and the array keeps the engine
+        // alive through its base object, so the pointer stays valid as long
+        // as the view.
+        let view = unsafe { ArrayView1::from_shape_ptr(self.len, self.ptr) };
+        let arr = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
+        // SAFETY: clearing the WRITEABLE flag of an array we just created.
+        unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
+        arr
+    }
+}
+
+impl Lend for Vectors {
+    type Array = PyArray2<f64>;
+    fn len(&self) -> usize {
+        self.len
+    }
+    fn lend<'py>(self, owner: &Bound<'py, Engine>) -> Bound<'py, PyArray2<f64>> {
+        // SAFETY: as for `Scalars`; the rows are the vectors' contiguous f64.
+        let view = unsafe { ArrayView2::from_shape_ptr((self.len, self.cols), self.ptr) };
+        let arr = unsafe { PyArray2::borrow_from_array(&view, owner.clone().into_any()) };
+        // SAFETY: clearing the WRITEABLE flag of an array we just created.
+        unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
+        arr
+    }
+}
