@@ -12,7 +12,7 @@ use crate::numerics::kernel::Kernel;
 use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
 use crate::step::diagnostics::Counters;
-use crate::step::pipeline::{Context, Matrix, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
@@ -142,6 +142,9 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["gradient_correction"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::CORRECTION, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let p = &ctx.particles;
@@ -184,6 +187,9 @@ impl<const D: usize> Pass<D> for ShepardPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["shepard"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE | Fields::NEIGHBOURS, ..Access::default() }
     }
     fn due(&self, step: u64) -> bool {
         // `step` counts completed steps; run after every `every`-th

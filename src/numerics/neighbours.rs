@@ -9,6 +9,7 @@
 //! lists: the walls never move, so their grid is built once.
 
 use crate::particles::Vector;
+use crate::step::pipeline::{Access, Fields};
 use rayon::prelude::*;
 
 /// Periodic wrapping of a rectangular domain, axis by axis.
@@ -428,6 +429,9 @@ impl<const D: usize> crate::step::pipeline::Pass<D> for NeighbourPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["neighbour_search"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::NEIGHBOURS, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut crate::step::pipeline::Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;

@@ -1,7 +1,7 @@
 //! Velocity damping, a post-step pass that relaxes a scene to rest before
 //! the run proper (docs/theory.md §10.2).
 
-use crate::step::pipeline::Context;
+use crate::step::pipeline::{Access, Context, Fields};
 use rayon::prelude::*;
 
 /// Velocity damping v <- (1 - d) v after every step: relaxes a scene to
@@ -16,6 +16,9 @@ impl<const D: usize> crate::step::pipeline::Pass<D> for DampingPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["damping"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;

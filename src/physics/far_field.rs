@@ -15,7 +15,7 @@
 //! pass stops the particles that crossed it during the step.
 
 use crate::particles::Vector;
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -50,6 +50,9 @@ impl<const D: usize> Pass<D> for FarFieldRatesPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["far_field"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, overrides: Fields::RATES, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
@@ -99,6 +102,9 @@ impl<const D: usize> Pass<D> for FarFieldHoldPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["far_field"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;

@@ -12,7 +12,7 @@ use crate::particles::Vector;
 use crate::physics::riemann::{Flux, SideState};
 use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use crate::step::diagnostics::Counters;
-use crate::step::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
+use crate::step::pipeline::{Access, Context, Fields, Matrix, PairStats, Pass, WallSlip};
 use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
@@ -27,6 +27,8 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     pub walls: bool,
     /// Monaghan artificial pressure is on (only for `effects`).
     pub tensile: bool,
+    /// The viscous term reads the no-slip wall velocity (only for `access`).
+    pub wall_velocity: bool,
     /// Use the AVX build of the pair loop when the CPU has AVX (see
     /// `particle_avx`); false forces the generic x86-64 code (tests).
     pub simd: bool,
@@ -327,6 +329,18 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
         e
     }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE
+                | Fields::NEIGHBOURS
+                | Fields::WALL_STATE.when(self.walls)
+                | Fields::CORRECTION.when(KGC)
+                | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity),
+            writes: Fields::PAIR_STATS,
+            adds: Fields::DRHO | Fields::ACC | Fields::DE.when(ENERGY),
+            overrides: Fields::NONE,
+        }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let n = ctx.particles.len();
@@ -397,9 +411,9 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
-                    *dr = o.drho;
-                    *a = o.acc;
-                    *de = o.de;
+                    *dr += o.drho;
+                    *a += o.acc;
+                    *de += o.de;
                     o.stats
                 })
                 .reduce(PairStats::default, PairStats::combine)
@@ -410,8 +424,8 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .enumerate()
                 .map(|(i, (dr, a))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
-                    *dr = o.drho;
-                    *a = o.acc;
+                    *dr += o.drho;
+                    *a += o.acc;
                     o.stats
                 })
                 .reduce(PairStats::default, PairStats::combine)
@@ -486,8 +500,15 @@ mod tests {
         simd: bool,
         sim: &mut Simulation<2>,
     ) -> Vec<u64> {
-        let mut pass =
-            FluidRatesPass::<2, F, VISC, ENERGY, false> { flux, packed: Vec::new(), walls: true, tensile: true, simd };
+        let mut pass = FluidRatesPass::<2, F, VISC, ENERGY, false> {
+            flux,
+            packed: Vec::new(),
+            walls: true,
+            tensile: true,
+            wall_velocity: VISC,
+            simd,
+        };
+        sim.ctx.rates.zero();
         pass.run(&mut sim.ctx).unwrap();
         let r = &sim.ctx.rates;
         let mut bits: Vec<u64> = r.drho.iter().map(|v| v.to_bits()).collect();

@@ -1,6 +1,6 @@
 //! Gravity: the body force g on every fluid particle.
 
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// Adds the body force g to every fluid particle.
@@ -12,6 +12,9 @@ impl<const D: usize> Pass<D> for GravityPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["gravity"]
+    }
+    fn access(&self) -> Access {
+        Access { adds: Fields::ACC, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let g = ctx.params.gravity;

@@ -10,7 +10,7 @@
 //! particles only slide along the surface.
 
 use crate::particles::Vector;
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 pub struct ShiftingPass {
@@ -26,6 +26,9 @@ impl<const D: usize> Pass<D> for ShiftingPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["shifting"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE | Fields::NEIGHBOURS, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;

@@ -12,7 +12,7 @@
 //! fluid support, which is what the extrapolation would give it.
 
 use crate::step::diagnostics::Counters;
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 pub struct WallStatePass<const D: usize> {
@@ -39,6 +39,13 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
             vec!["walls", "viscosity"]
         } else {
             vec!["walls"]
+        }
+    }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS,
+            writes: Fields::WALL_STATE | Fields::WALL_VELOCITY.when(self.no_slip_velocity),
+            ..Access::default()
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {

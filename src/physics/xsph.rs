@@ -5,7 +5,7 @@
 
 use crate::particles::Vector;
 use crate::physics::riemann::{Flux, SideState};
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// The pairs an XSPH sum takes: inside the kernel support (the Verlet lists
@@ -71,6 +71,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
     fn effects(&self) -> Vec<&'static str> {
         vec!["xsph"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, adds: Fields::XSPH, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;
         let p = &ctx.particles;
@@ -118,7 +121,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
                 let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
                 s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (qj.vol * w);
             }
-            *out = s * eps2;
+            *out += s * eps2;
         });
         Ok(())
     }
@@ -157,6 +160,13 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["xsph", "surface_tension"]
+    }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::CONSERVATIVE,
+            adds: Fields::ACC,
+            ..Access::default()
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid;

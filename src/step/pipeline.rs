@@ -14,6 +14,7 @@ use crate::particles::{Particles, Vector};
 use crate::physics::eos::Tait;
 use crate::step::diagnostics::Counters;
 use nalgebra::SMatrix;
+use rayon::prelude::*;
 use std::time::Instant;
 
 pub type Matrix<const D: usize> = SMatrix<f64, D, D>;
@@ -67,6 +68,17 @@ pub struct Rates<const D: usize> {
     /// (see `xsph::XsphForcePass`); empty unless XSPH and IIF are both on
     /// with `xsph_energy_consistent`.
     pub conservative: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Rates<D> {
+    /// Zero the rates the passes add to (the start of every evaluation).
+    pub fn zero(&mut self) {
+        let z = Vector::<D>::zeros();
+        self.drho.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|r| *r = 0.0);
+        self.acc.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a = z);
+        self.de.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|r| *r = 0.0);
+        self.xsph.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a = z);
+    }
 }
 
 /// Pair statistics gathered for free by the fluid-rates loop (it already
@@ -151,12 +163,117 @@ impl<const D: usize> Context<D> {
     }
 }
 
+/// A set of the fields of the [`Context`] that passes read and write, so
+/// that the scheme can check the order of a pass list
+/// (`scheme::check_order`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fields(u32);
+
+impl Fields {
+    pub const NONE: Self = Self(0);
+    /// The integrated state of the fluid particles (positions, velocities,
+    /// densities, pressures, energies); the integrator writes it, so every
+    /// rate pass finds it ready.
+    pub const FLUID_STATE: Self = Self(1 << 0);
+    /// The neighbour lists.
+    pub const NEIGHBOURS: Self = Self(1 << 1);
+    /// The extrapolated densities and pressures of the wall particles.
+    pub const WALL_STATE: Self = Self(1 << 2);
+    /// The wall velocity of the no-slip viscous term.
+    pub const WALL_VELOCITY: Self = Self(1 << 3);
+    /// The kernel-gradient correction matrices.
+    pub const CORRECTION: Self = Self(1 << 4);
+    /// The CSF normals, unit normals and their weights.
+    pub const SURFACE_NORMAL: Self = Self(1 << 5);
+    /// The CSF curvature.
+    pub const CURVATURE: Self = Self(1 << 6);
+    /// The virial pressure of a pairwise surface-tension model.
+    pub const VIRIAL_PRESSURE: Self = Self(1 << 7);
+    /// The pair statistics of the fluid pair loop.
+    pub const PAIR_STATS: Self = Self(1 << 8);
+    /// The rates: d rho/dt, acceleration, d e/dt, XSPH velocity.
+    pub const DRHO: Self = Self(1 << 9);
+    pub const ACC: Self = Self(1 << 10);
+    pub const DE: Self = Self(1 << 11);
+    pub const XSPH: Self = Self(1 << 12);
+    /// The conservative force the energy-consistent XSPH smooths.
+    pub const CONSERVATIVE: Self = Self(1 << 13);
+    /// The rates [`Pipeline::evaluate`] zeroes before the passes add to them.
+    pub const RATES: Self = Self(Self::DRHO.0 | Self::ACC.0 | Self::DE.0 | Self::XSPH.0);
+
+    const NAMES: [&'static str; 14] = [
+        "fluid state",
+        "neighbour lists",
+        "wall state",
+        "wall velocity",
+        "gradient correction",
+        "surface normals",
+        "curvature",
+        "virial pressure",
+        "pair statistics",
+        "density rate",
+        "acceleration",
+        "energy rate",
+        "XSPH velocity",
+        "conservative force",
+    ];
+
+    pub const fn or(self, other: Self) -> Self {
+        Self(self.0 | other.0)
+    }
+    /// `self` if `on`, else nothing (for fields a pass uses only with a switch).
+    pub const fn when(self, on: bool) -> Self {
+        if on {
+            self
+        } else {
+            Self::NONE
+        }
+    }
+    pub const fn and(self, other: Self) -> Self {
+        Self(self.0 & other.0)
+    }
+    pub const fn without(self, other: Self) -> Self {
+        Self(self.0 & !other.0)
+    }
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    /// The names of the fields in the set, for error messages.
+    pub fn names(self) -> Vec<&'static str> {
+        (0..Self::NAMES.len()).filter(|b| self.0 & (1 << b) != 0).map(|b| Self::NAMES[b]).collect()
+    }
+}
+
+impl std::ops::BitOr for Fields {
+    type Output = Self;
+    fn bitor(self, other: Self) -> Self {
+        self.or(other)
+    }
+}
+
+/// What a pass does to the fields of the context.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Access {
+    /// Fields it reads: a pass that computes one of them must come before.
+    pub reads: Fields,
+    /// Fields it sets in full, whatever they held.
+    pub writes: Fields,
+    /// Rates it adds its term to.
+    pub adds: Fields,
+    /// Rates it overrides for some particles after every term is in (the
+    /// far field's frozen particles): no term may be added after it.
+    pub overrides: Fields,
+}
+
 /// One stage of a rate evaluation (or of the post-step work).
 pub trait Pass<const D: usize>: Send + Sync {
     /// Short, stable name (a key of `timings()`).
     fn name(&self) -> &'static str;
     /// The physical effects this pass computes, in words.
     fn effects(&self) -> Vec<&'static str>;
+    /// The fields it reads and what it does to the others (checked by the
+    /// scheme; it must match what `run` does).
+    fn access(&self) -> Access;
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError>;
     /// Post-step passes can decide per step whether they are due.
     fn due(&self, _step: u64) -> bool {
@@ -238,8 +355,10 @@ impl<const D: usize> Pipeline<D> {
         Ok(())
     }
 
-    /// One rate evaluation: the rates are zeroed, then every pass adds to them.
+    /// One rate evaluation: the rates are zeroed, then every pass adds to
+    /// them (the scheme checks that no pass overwrites what another added).
     pub fn evaluate(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
+        ctx.rates.zero();
         Self::run_list(&mut self.rate_passes, &mut self.timings, ctx, false)
     }
 

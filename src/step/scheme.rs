@@ -1,6 +1,15 @@
 //! The scheme: which passes a scene's options put in the step, and in
 //! which order.
+//!
+//! The order rules are not left to comments: every pass declares the
+//! fields it reads, writes, adds to and overrides ([`Access`]), and
+//! [`check_order`] refuses a list in which a pass reads a field no earlier
+//! pass computes, overwrites a rate an earlier pass added to, or adds to a
+//! rate after the far field has overridden it. The rates start at zero in
+//! every evaluation and each term adds to them, so the order of the terms
+//! is the order of the list.
 
+use crate::error::SimError;
 use crate::numerics::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::numerics::neighbours::NeighbourPass;
 use crate::physics::damping::DampingPass;
@@ -13,7 +22,7 @@ use crate::physics::surface_tension::{CsfCurvatureForcePass, CsfNormalPass, CsfP
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
 use crate::scene::{Formulation, PhysicsConfig};
-use crate::step::pipeline::{Pass, Pipeline};
+use crate::step::pipeline::{Access, Fields, Pass, Pipeline};
 
 /// The effects a scene switches on, derived once from its options (the
 /// simulation sizes its fields from the same switches).
@@ -31,61 +40,42 @@ pub struct Switches {
     pub xsph_force: bool,
 }
 
-/// Pick the monomorphised fluid-rates loop for the switches.
+/// The fluid-rates loop monomorphised for the switches.
 fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
     flux: F,
-    walls: bool,
-    tensile: bool,
-    visc: bool,
-    energy: bool,
-    kgc: bool,
+    ph: &PhysicsConfig,
+    sw: &Switches,
 ) -> Box<dyn Pass<D>> {
-    match (visc, energy, kgc) {
-        (false, false, false) => Box::new(FluidRatesPass::<D, F, false, false, false> {
-            flux,
-            walls,
-            tensile,
-            simd: true,
-            packed: Vec::new(),
-        }),
-        (false, false, true) => Box::new(FluidRatesPass::<D, F, false, false, true> {
-            flux,
-            walls,
-            tensile,
-            simd: true,
-            packed: Vec::new(),
-        }),
-        (false, true, false) => Box::new(FluidRatesPass::<D, F, false, true, false> {
-            flux,
-            walls,
-            tensile,
-            simd: true,
-            packed: Vec::new(),
-        }),
-        (false, true, true) => {
-            Box::new(FluidRatesPass::<D, F, false, true, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
-        }
-        (true, false, false) => Box::new(FluidRatesPass::<D, F, true, false, false> {
-            flux,
-            walls,
-            tensile,
-            simd: true,
-            packed: Vec::new(),
-        }),
-        (true, false, true) => {
-            Box::new(FluidRatesPass::<D, F, true, false, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
-        }
-        (true, true, false) => {
-            Box::new(FluidRatesPass::<D, F, true, true, false> { flux, walls, tensile, simd: true, packed: Vec::new() })
-        }
-        (true, true, true) => {
-            Box::new(FluidRatesPass::<D, F, true, true, true> { flux, walls, tensile, simd: true, packed: Vec::new() })
-        }
+    macro_rules! pass {
+        ($visc:literal, $energy:literal, $kgc:literal) => {
+            Box::new(FluidRatesPass::<D, F, $visc, $energy, $kgc> {
+                flux,
+                walls: sw.walls,
+                tensile: ph.tensile_correction > 0.0,
+                wall_velocity: sw.no_slip_velocity,
+                simd: true,
+                packed: Vec::new(),
+            })
+        };
+    }
+    match (sw.viscosity, ph.energy, ph.gradient_correction) {
+        (false, false, false) => pass!(false, false, false),
+        (false, false, true) => pass!(false, false, true),
+        (false, true, false) => pass!(false, true, false),
+        (false, true, true) => pass!(false, true, true),
+        (true, false, false) => pass!(true, false, false),
+        (true, false, true) => pass!(true, false, true),
+        (true, true, false) => pass!(true, true, false),
+        (true, true, true) => pass!(true, true, true),
     }
 }
 
-/// The pipeline of a scene: only what it switches on.
-pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Pipeline<D> {
+/// The rate passes of a scene whose formulation has the flux `F`.
+fn rate_passes<const D: usize, F: Flux<D> + 'static>(
+    flux: F,
+    ph: &PhysicsConfig,
+    sw: &Switches,
+) -> Vec<Box<dyn Pass<D>>> {
     let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
     if sw.walls {
         // the IIF's rest state is under tension, so its wall is not
@@ -104,55 +94,42 @@ pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Pipeline<D
     if ph.gradient_correction {
         passes.push(Box::new(GradientCorrectionPass));
     }
-    let riemann = RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) };
-    match ph.formulation {
-        Formulation::Classic => passes.push(fluid_rates_pass::<D, _>(
-            ClassicFlux,
-            sw.walls,
-            ph.tensile_correction > 0.0,
-            sw.viscosity,
-            ph.energy,
-            ph.gradient_correction,
-        )),
-        Formulation::Riemann => passes.push(fluid_rates_pass::<D, _>(
-            riemann,
-            sw.walls,
-            ph.tensile_correction > 0.0,
-            sw.viscosity,
-            ph.energy,
-            ph.gradient_correction,
-        )),
-    }
+    passes.push(fluid_rates_pass::<D, F>(flux, ph, sw));
     if sw.gravity {
         passes.push(Box::new(GravityPass));
     }
     if sw.iif {
-        passes.push(Box::new(IifPass));
+        passes.push(Box::new(IifPass { conservative: sw.xsph_force }));
     }
     if let Some(params) = sw.csf {
         passes.push(Box::new(CsfNormalPass { params }));
         passes.push(Box::new(CsfCurvatureForcePass { params }));
     }
     if ph.xsph > 0.0 {
-        match ph.formulation {
-            Formulation::Classic => passes.push(Box::new(XsphPass::new(ClassicFlux))),
-            Formulation::Riemann => passes.push(Box::new(XsphPass::new(riemann))),
-        }
+        passes.push(Box::new(XsphPass::new(flux)));
     }
     if sw.xsph_force {
         let far_field_r2 = ph.far_field_radius.map_or(f64::INFINITY, |r| r * r);
-        match ph.formulation {
-            Formulation::Classic => passes.push(Box::new(XsphForcePass { flux: ClassicFlux, far_field_r2 })),
-            Formulation::Riemann => passes.push(Box::new(XsphForcePass { flux: riemann, far_field_r2 })),
-        }
+        passes.push(Box::new(XsphForcePass { flux, far_field_r2 }));
     }
+    passes
+}
+
+/// The pipeline of a scene: only what it switches on, in an order
+/// [`check_order`] accepts.
+pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Result<Pipeline<D>, SimError> {
+    let mut passes = match ph.formulation {
+        Formulation::Classic => rate_passes::<D, _>(ClassicFlux, ph, sw),
+        Formulation::Riemann => {
+            rate_passes::<D, _>(RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) }, ph, sw)
+        }
+    };
     let far_field = ph.far_field_radius.map(far_field::passes);
     let (far_rates, far_hold) = match far_field {
         Some((a, b)) => (Some(a), Some(b)),
         None => (None, None),
     };
     if let Some(pass) = far_rates {
-        // last, so that it overrides every rate of a frozen particle
         passes.push(Box::new(pass));
     }
     let mut post: Vec<Box<dyn Pass<D>>> = Vec::new();
@@ -168,5 +145,133 @@ pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Pipeline<D
     if let Some(pass) = far_hold {
         post.push(Box::new(pass));
     }
-    Pipeline::new(passes, post)
+    check_order(&passes)?;
+    Ok(Pipeline::new(passes, post))
+}
+
+/// Check the order of the rate passes of one evaluation from what each
+/// declares ([`Pass::access`]). The fluid state is ready before the first
+/// pass and the rates are zero.
+pub fn check_order<const D: usize>(passes: &[Box<dyn Pass<D>>]) -> Result<(), SimError> {
+    let mut computed = Fields::FLUID_STATE | Fields::RATES;
+    // which pass added to / overrode each field, for the messages
+    let mut added: Vec<(&'static str, Fields)> = Vec::new();
+    let mut overridden: Vec<(&'static str, Fields)> = Vec::new();
+    let refuse =
+        |pass: &str, what: String| Err(SimError::scene("scheme", format!("pass '{pass}' is out of order: {what}")));
+    for p in passes {
+        let Access { reads, writes, adds, overrides } = p.access();
+        let missing = reads.without(computed);
+        if !missing.is_empty() {
+            return refuse(p.name(), format!("it reads {:?}, which no earlier pass computes", missing.names()));
+        }
+        for &(by, fields) in &added {
+            let lost = writes.and(fields);
+            if !lost.is_empty() {
+                return refuse(p.name(), format!("it overwrites {:?}, which '{by}' added to", lost.names()));
+            }
+        }
+        for &(by, fields) in &overridden {
+            let late = writes.or(adds).and(fields);
+            if !late.is_empty() {
+                return refuse(p.name(), format!("it changes {:?} after '{by}' overrode them", late.names()));
+            }
+        }
+        computed = computed | writes | adds | overrides;
+        added.push((p.name(), adds));
+        overridden.push((p.name(), overrides));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::step::pipeline::Context;
+
+    /// A pass that only declares what it does.
+    struct Declared(&'static str, Access);
+
+    impl<const D: usize> Pass<D> for Declared {
+        fn name(&self) -> &'static str {
+            self.0
+        }
+        fn effects(&self) -> Vec<&'static str> {
+            vec![]
+        }
+        fn access(&self) -> Access {
+            self.1
+        }
+        fn run(&mut self, _ctx: &mut Context<D>) -> Result<(), SimError> {
+            Ok(())
+        }
+    }
+
+    fn list(passes: Vec<Declared>) -> Vec<Box<dyn Pass<2>>> {
+        passes.into_iter().map(|p| Box::new(p) as Box<dyn Pass<2>>).collect()
+    }
+
+    fn scene_switches() -> (PhysicsConfig, Switches) {
+        let ph = PhysicsConfig {
+            xsph: 0.3,
+            xsph_energy_consistent: true,
+            gradient_correction: true,
+            far_field_radius: Some(1.0),
+            ..PhysicsConfig::default()
+        };
+        let sw = Switches {
+            walls: true,
+            viscosity: true,
+            no_slip_velocity: true,
+            gravity: true,
+            iif: true,
+            csf: Some(CsfParams::new(0.07, 90.0)),
+            xsph_force: true,
+        };
+        (ph, sw)
+    }
+
+    #[test]
+    fn every_switch_on_gives_an_accepted_order() {
+        let (ph, sw) = scene_switches();
+        for formulation in [Formulation::Classic, Formulation::Riemann] {
+            let ph = PhysicsConfig { formulation, ..ph.clone() };
+            let p = pipeline::<2>(&ph, &sw).unwrap();
+            let names: Vec<_> = p.rate_passes.iter().map(|p| p.name()).collect();
+            assert_eq!(names.first(), Some(&"neighbours"));
+            assert_eq!(names.last(), Some(&"far_field"));
+        }
+    }
+
+    #[test]
+    fn a_reader_before_its_writer_is_refused() {
+        let (ph, sw) = scene_switches();
+        let mut passes = rate_passes::<2, _>(ClassicFlux, &ph, &sw);
+        let normal = passes.iter().position(|p| p.name() == "surface_normal").unwrap();
+        let force = passes.remove(normal + 1);
+        assert_eq!(force.name(), "surface_force");
+        passes.insert(normal, force);
+        let err = check_order(&passes).unwrap_err().to_string();
+        assert!(err.contains("surface_force") && err.contains("surface normals"), "{err}");
+    }
+
+    #[test]
+    fn an_overwrite_after_an_add_is_refused() {
+        let add = Access { adds: Fields::ACC, ..Access::default() };
+        let set = Access { writes: Fields::ACC, ..Access::default() };
+        let err = check_order(&list(vec![Declared("gravity", add), Declared("setter", set)])).unwrap_err();
+        assert!(err.to_string().contains("overwrites [\"acceleration\"], which 'gravity' added to"), "{err}");
+        // the other way round the added term is kept
+        check_order(&list(vec![Declared("setter", set), Declared("gravity", add)])).unwrap();
+    }
+
+    #[test]
+    fn a_term_after_the_override_is_refused() {
+        let (ph, sw) = scene_switches();
+        let mut passes = pipeline::<2>(&ph, &sw).unwrap().rate_passes;
+        let far = passes.pop().unwrap();
+        passes.insert(passes.len() - 1, far);
+        let err = check_order(&passes).unwrap_err().to_string();
+        assert!(err.contains("after 'far_field' overrode"), "{err}");
+    }
 }

@@ -160,7 +160,7 @@ impl<const D: usize> Simulation<D> {
             csf,
             xsph_force,
         };
-        let pipeline = scheme::pipeline::<D>(ph, &switches);
+        let pipeline = scheme::pipeline::<D>(ph, &switches)?;
 
         let ctx = Context {
             particles,

@@ -51,7 +51,7 @@
 
 use crate::error::SimError;
 use crate::particles::Vector;
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// |n| h above which a normal counts as reliable (Morris 2000 uses 0.01 to
@@ -140,6 +140,9 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "surface_normal", "contact_angle"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::SURFACE_NORMAL, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
         let nf = ctx.particles.n_fluid;
         let p = &ctx.particles;
@@ -215,6 +218,14 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "curvature"]
+    }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::SURFACE_NORMAL,
+            writes: Fields::CURVATURE,
+            adds: Fields::ACC,
+            overrides: Fields::NONE,
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
         let nf = ctx.particles.n_fluid;

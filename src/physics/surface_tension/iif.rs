@@ -9,7 +9,7 @@
 use crate::error::SimError;
 use crate::numerics::kernel::KernelKind;
 use crate::particles::Vector;
-use crate::step::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// The force law F(R).
@@ -94,7 +94,11 @@ pub fn wall_ratio_for_angle(theta_deg: f64) -> f64 {
 /// each fluid particle's virial pressure p_vir,i = sum_j x_ij . f_ij /
 /// (2 D V_i), the bulk stress the pair force carries (positive when the
 /// pairs push apart).
-pub struct IifPass;
+pub struct IifPass {
+    /// It also writes the conservative force for the energy-consistent
+    /// XSPH (only for `access`; `run` follows the field's allocation).
+    pub conservative: bool,
+}
 
 impl<const D: usize> Pass<D> for IifPass {
     fn name(&self) -> &'static str {
@@ -102,6 +106,14 @@ impl<const D: usize> Pass<D> for IifPass {
     }
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "virial_pressure"]
+    }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS,
+            writes: Fields::VIRIAL_PRESSURE | Fields::CONSERVATIVE.when(self.conservative),
+            adds: Fields::ACC,
+            overrides: Fields::NONE,
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
         let nf = ctx.particles.n_fluid;
