@@ -1,10 +1,95 @@
-//! The state updates of the time integrators (docs/theory.md §9): the
+//! The time integrators (docs/theory.md §9): one trait, with the explicit
+//! midpoint, predict-evaluate-correct and kick-drift-kick schemes; the
 //! step start that the midpoint update starts from and a failed step rolls
-//! back to, and the kick, drift and density updates.
+//! back to; and the kick, drift and density updates.
+//!
+//! An integrator only advances the state by one dt; the tail every step
+//! shares (post-step passes, guards, the next dt, roll-back and retries) is
+//! written once, in `super::stepping`.
 
+use crate::error::SimError;
 use crate::particles::Vector;
 use crate::step::pipeline::Context;
+use crate::step::simulation::Simulation;
 use rayon::prelude::*;
+
+/// One scheme of time integration.
+pub trait Integrator<const D: usize>: Sync {
+    /// Advance the state from t_n by `dt`: the rate evaluations and
+    /// updates, each checked for finite values. The step start is saved.
+    fn advance(&self, sim: &mut Simulation<D>, dt: f64) -> Result<(), SimError>;
+    /// The rates of the step's last evaluation belong to the state at its
+    /// end, so the next step starts from them instead of evaluating again.
+    fn reuses_rates(&self) -> bool;
+}
+
+/// Explicit midpoint: S^{n+1/2} = S^n + dt/2 R(S^n), S^{n+1} = S^n + dt
+/// R(S^{n+1/2}); two evaluations per step.
+pub struct Midpoint;
+
+/// Predict-evaluate-correct: the midpoint update whose first evaluation is
+/// the previous step's midpoint evaluation, one evaluation per step.
+pub struct PredictEvaluateCorrect;
+
+/// Kick-drift-kick: v^{n+1/2} = v^n + dt/2 a^n; x^{n+1} = x^n + dt v^{n+1/2}
+/// and rho^{n+1} = rho^n + dt D rho^n (density moves with the positions:
+/// kicking it with the velocity, in two halves, was measured unstable at
+/// cfl 0.25 in the dam break); one evaluation at (x, v, rho)^{n+1/2..1};
+/// v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}. The rates of the evaluation are
+/// reused by the next step.
+pub struct KickDriftKick;
+
+/// The midpoint update, with the rates at t_n evaluated unless `reuse` and
+/// they are still valid.
+fn midpoint<const D: usize>(sim: &mut Simulation<D>, dt: f64, reuse: bool) -> Result<(), SimError> {
+    if !(reuse && sim.rates_valid) {
+        sim.evaluate("rates at t_n")?;
+    }
+    sim.rates_valid = false;
+    sim.integrate(|s| s.start.advance(&mut s.ctx, 0.5 * dt));
+    sim.evaluate("rates at t_n+1/2")?;
+    sim.integrate(|s| s.start.advance(&mut s.ctx, dt));
+    sim.check_state("midpoint update")
+}
+
+impl<const D: usize> Integrator<D> for Midpoint {
+    fn advance(&self, sim: &mut Simulation<D>, dt: f64) -> Result<(), SimError> {
+        midpoint(sim, dt, false)
+    }
+    fn reuses_rates(&self) -> bool {
+        false
+    }
+}
+
+impl<const D: usize> Integrator<D> for PredictEvaluateCorrect {
+    fn advance(&self, sim: &mut Simulation<D>, dt: f64) -> Result<(), SimError> {
+        midpoint(sim, dt, true)
+    }
+    fn reuses_rates(&self) -> bool {
+        true
+    }
+}
+
+impl<const D: usize> Integrator<D> for KickDriftKick {
+    fn advance(&self, sim: &mut Simulation<D>, dt: f64) -> Result<(), SimError> {
+        if !sim.rates_valid {
+            sim.evaluate("rates at t_n")?;
+            sim.rates_valid = true;
+        }
+        sim.integrate(|s| {
+            kick(&mut s.ctx, 0.5 * dt);
+            drift(&mut s.ctx, dt);
+            advance_density(&mut s.ctx, dt);
+        });
+        sim.rates_valid = false;
+        sim.evaluate("rates at t_n+1")?;
+        sim.integrate(|s| kick(&mut s.ctx, 0.5 * dt));
+        sim.check_state("kick-drift-kick update")
+    }
+    fn reuses_rates(&self) -> bool {
+        true
+    }
+}
 
 /// The state at the start of a step: the base of the midpoint update and
 /// the roll-back point when a step fails.

@@ -1,5 +1,5 @@
-//! The scheme: which passes a scene's options put in the step, and in
-//! which order.
+//! The scheme: which passes a scene's options put in the step, in which
+//! order, and with which integrator.
 //!
 //! The order rules are not left to comments: every pass declares the
 //! fields it reads, writes, adds to and overrides ([`Access`]), and
@@ -21,7 +21,8 @@ use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{CsfCurvatureForcePass, CsfNormalPass, CsfParams, IifPass};
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
-use crate::scene::{Formulation, PhysicsConfig};
+use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
+use crate::step::integrator::{Integrator, KickDriftKick, Midpoint, PredictEvaluateCorrect};
 use crate::step::pipeline::{Access, Fields, Pass, Pipeline};
 
 /// The effects a scene switches on, derived once from its options (the
@@ -147,6 +148,15 @@ pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Result<Pip
     }
     check_order(&passes)?;
     Ok(Pipeline::new(passes, post))
+}
+
+/// The integrator of a scene.
+pub fn integrator<const D: usize>(kind: IntegratorKind) -> &'static dyn Integrator<D> {
+    match kind {
+        IntegratorKind::Midpoint => &Midpoint,
+        IntegratorKind::PredictEvaluateCorrect => &PredictEvaluateCorrect,
+        IntegratorKind::KickDriftKick => &KickDriftKick,
+    }
 }
 
 /// Check the order of the rate passes of one evaluation from what each

@@ -13,7 +13,7 @@ use crate::physics::surface_tension::{
 use crate::scene::SceneConfig;
 use crate::step::diagnostics::Counters;
 use crate::step::guards::{GuardCounters, GuardLimits, Warning};
-use crate::step::integrator::StepStart;
+use crate::step::integrator::{Integrator, StepStart};
 use crate::step::pipeline::{Context, Matrix, Params, Pipeline, Rates, WallSlip};
 use crate::step::scheme::{self, Switches};
 use crate::step::time_step::{stable_time_step, TimeStep};
@@ -21,6 +21,8 @@ use crate::step::time_step::{stable_time_step, TimeStep};
 pub struct Simulation<const D: usize> {
     pub ctx: Context<D>,
     pub pipeline: Pipeline<D>,
+    /// The scene's integrator (stateless; see `scheme::integrator`).
+    pub integrator: &'static dyn Integrator<D>,
     /// The scene's parameters; its particle arrays moved into `ctx.particles`.
     pub scene: SceneConfig<D>,
     pub(super) start: StepStart<D>,
@@ -161,6 +163,7 @@ impl<const D: usize> Simulation<D> {
             xsph_force,
         };
         let pipeline = scheme::pipeline::<D>(ph, &switches)?;
+        let integrator = scheme::integrator::<D>(ph.integrator);
 
         let ctx = Context {
             particles,
@@ -184,6 +187,7 @@ impl<const D: usize> Simulation<D> {
         let mut sim = Self {
             ctx,
             pipeline,
+            integrator,
             scene,
             start,
             dt: ts.dt,

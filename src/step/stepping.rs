@@ -2,9 +2,7 @@
 //! passes and guards, and the roll-back and retry of a step that fails.
 
 use crate::error::{Retried, SimError};
-use crate::scene::IntegratorKind;
 use crate::step::diagnostics::FieldCheck;
-use crate::step::integrator::{advance_density, drift, kick};
 use crate::step::simulation::Simulation;
 use crate::step::time_step::stable_time_step;
 use std::time::Instant;
@@ -99,75 +97,38 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// One attempt at a step of `dt`: the integrator's update, then the
+    /// tail every integrator shares (post-step passes, guards, next dt). On
+    /// error the caller rolls the state back.
     fn try_step(&mut self, dt: f64) -> Result<(), SimError> {
-        if self.scene.physics.integrator == IntegratorKind::KickDriftKick {
-            return self.try_step_kdk(dt);
-        }
-        let pec = self.scene.physics.integrator == IntegratorKind::PredictEvaluateCorrect;
-        if !(pec && self.rates_valid) {
-            self.pipeline.evaluate(&mut self.ctx)?;
-            self.check_rates("rates at t_n")?;
-        }
-        self.rates_valid = false;
-        let t0 = Instant::now();
-        self.start.advance(&mut self.ctx, 0.5 * dt);
-        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
-        self.pipeline.evaluate(&mut self.ctx)?;
-        self.check_rates("rates at t_n+1/2")?;
-        let t0 = Instant::now();
-        self.start.advance(&mut self.ctx, dt);
-        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
-        self.check_state("midpoint update")?;
+        let integrator = self.integrator;
+        integrator.advance(self, dt)?;
         self.ctx.time += dt;
         self.ctx.step += 1;
         let r = self.finish_step(dt);
         if r.is_err() {
             self.ctx.time -= dt;
             self.ctx.step -= 1;
-        } else if pec {
-            // the mid-point rates serve the next predictor, unless a
-            // post-step pass changed the state
+        } else if integrator.reuses_rates() {
+            // the last evaluation's rates serve the next step, unless a
+            // post-step pass (Shepard, say) changed the state after it
             self.rates_valid = !self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step));
         }
         r
     }
 
-    /// Kick-drift-kick: v^{n+1/2} = v^n + dt/2 a^n; x^{n+1} = x^n + dt v^{n+1/2}
-    /// and rho^{n+1} = rho^n + dt D rho^n (density moves with the positions:
-    /// kicking it with the velocity, in two halves, was measured unstable at
-    /// cfl 0.25 in the dam break); one evaluation at (x, v, rho)^{n+1/2..1};
-    /// v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}. The rates of the evaluation are
-    /// reused by the next step.
-    fn try_step_kdk(&mut self, dt: f64) -> Result<(), SimError> {
-        if !self.rates_valid {
-            self.pipeline.evaluate(&mut self.ctx)?;
-            self.check_rates("rates at t_n")?;
-            self.rates_valid = true;
-        }
+    /// Run `f` on the context and time it as the integrator's update.
+    pub(super) fn integrate(&mut self, f: impl FnOnce(&mut Self)) {
         let t0 = Instant::now();
-        kick(&mut self.ctx, 0.5 * dt);
-        drift(&mut self.ctx, dt);
-        advance_density(&mut self.ctx, dt);
+        f(self);
         self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
-        self.rates_valid = false;
+    }
+
+    /// Evaluate the rates and check them for finite values (`when` names
+    /// the evaluation in an error).
+    pub(super) fn evaluate(&mut self, when: &str) -> Result<(), SimError> {
         self.pipeline.evaluate(&mut self.ctx)?;
-        self.check_rates("rates at t_n+1")?;
-        let t0 = Instant::now();
-        kick(&mut self.ctx, 0.5 * dt);
-        self.pipeline.record("integrate", t0.elapsed().as_secs_f64());
-        self.check_state("kick-drift-kick update")?;
-        self.ctx.time += dt;
-        self.ctx.step += 1;
-        let r = self.finish_step(dt);
-        if r.is_err() {
-            self.ctx.time -= dt;
-            self.ctx.step -= 1;
-        } else {
-            // Shepard changes rho after the evaluation: the rates no longer
-            // belong to the state, so re-evaluate at the next step
-            self.rates_valid = !self.pipeline.post_step.iter().any(|p| p.due(self.ctx.step));
-        }
-        r
+        self.check_rates(when)
     }
 
     /// Post-step passes, guards and the next dt after a step of `dt`; the
@@ -244,7 +205,7 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    fn check_state(&mut self, pass: &str) -> Result<(), SimError> {
+    pub(super) fn check_state(&mut self, pass: &str) -> Result<(), SimError> {
         let t0 = Instant::now();
         let r = self.check_state_inner(pass);
         self.pipeline.record("finite_checks", t0.elapsed().as_secs_f64());
