@@ -70,7 +70,7 @@ fn bench_step(c: &mut Criterion) {
             for threads in [1usize, 2] {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
                 let mut sim = pool.install(|| Simulation::new(dam_break(n, form)).unwrap());
-                group.throughput(Throughput::Elements(sim.ctx.particles.n_fluid as u64));
+                group.throughput(Throughput::Elements(sim.ctx.particles.n_fluid() as u64));
                 group.bench_function(BenchmarkId::new(format!("{name}/{threads}t"), n), |b| {
                     b.iter(|| pool.install(|| sim.step().unwrap()))
                 });

@@ -146,7 +146,7 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
         Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::CORRECTION, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -160,9 +160,10 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
                     .fluid_fluid
                     .row(i)
                     .iter()
-                    .map(|&j| (p.positions[j as usize], p.masses[j as usize] / p.densities[j as usize]));
-                let wall = nl.fluid_wall.row(i).iter().map(|&w| (p.positions[w as usize], p.masses[w as usize] / rho0));
-                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions[i], fluid.chain(wall));
+                    .map(|&j| (p.positions()[j as usize], p.masses()[j as usize] / p.densities()[j as usize]));
+                let wall =
+                    nl.fluid_wall.row(i).iter().map(|&w| (p.positions()[w as usize], p.masses()[w as usize] / rho0));
+                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions()[i], fluid.chain(wall));
                 let (li, w) = guarded_inverse(&m, n);
                 *l = li;
                 (w < 1.0) as u64
@@ -196,14 +197,14 @@ impl<const D: usize> Pass<D> for ShepardPass {
         step > 0 && step % self.every == 0
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
-        ctx.neighbours.update(&ctx.particles.positions, nf);
+        let nf = ctx.particles.n_fluid();
+        ctx.neighbours.update(ctx.particles.positions(), nf);
         let kernel = ctx.kernel;
         let eos = ctx.eos;
         let nl = &ctx.neighbours;
         let p = &mut ctx.particles;
         let w0 = kernel.w(0.0);
-        let (pos, mass, rho_all) = (&p.positions, &p.masses, &p.densities);
+        let (pos, mass, rho_all) = (&p.positions(), &p.masses(), &p.densities());
         let new_rho: Vec<f64> = (0..nf)
             .into_par_iter()
             .with_min_len(crate::MIN_PAR_LEN)
@@ -228,11 +229,12 @@ impl<const D: usize> Pass<D> for ShepardPass {
                 num / den
             })
             .collect();
-        p.densities[..nf].copy_from_slice(&new_rho);
-        p.pressures[..nf]
+        let a = p.arrays_mut();
+        a.densities[..nf].copy_from_slice(&new_rho);
+        a.pressures[..nf]
             .par_iter_mut()
             .with_min_len(crate::MIN_PAR_LEN)
-            .zip(&p.densities[..nf])
+            .zip(&a.densities[..nf])
             .for_each(|(pr, &r)| *pr = eos.pressure(r));
         Ok(())
     }

@@ -434,8 +434,8 @@ impl<const D: usize> crate::step::pipeline::Pass<D> for NeighbourPass {
         Access { reads: Fields::FLUID_STATE, writes: Fields::NEIGHBOURS, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut crate::step::pipeline::Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
-        ctx.neighbours.update(&ctx.particles.positions, nf);
+        let nf = ctx.particles.n_fluid();
+        ctx.neighbours.update(ctx.particles.positions(), nf);
         Ok(())
     }
 }

@@ -21,9 +21,12 @@ impl<const D: usize> crate::step::pipeline::Pass<D> for DampingPass {
         Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let keep = 1.0 - self.fraction;
-        ctx.particles.velocities[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|v| *v *= keep);
+        ctx.particles.velocities_mut()[..nf]
+            .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
+            .for_each(|v| *v *= keep);
         Ok(())
     }
 }

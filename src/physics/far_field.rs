@@ -55,9 +55,9 @@ impl<const D: usize> Pass<D> for FarFieldRatesPass {
         Access { reads: Fields::FLUID_STATE, overrides: Fields::RATES, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let r2 = self.radius2;
-        let x = &ctx.particles.positions;
+        let x = &ctx.particles.positions();
         let r = &mut ctx.rates;
         r.acc[..nf].par_iter_mut().zip(&mut r.drho[..nf]).with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(
             |(i, (a, d))| {
@@ -77,7 +77,7 @@ impl<const D: usize> Pass<D> for FarFieldRatesPass {
                 *s = Vector::<D>::zeros();
             }
         }
-        let v = &ctx.particles.velocities;
+        let v = &ctx.particles.velocities();
         let moving = (0..nf)
             .into_par_iter()
             .with_min_len(crate::MIN_PAR_LEN_CHEAP)
@@ -107,9 +107,9 @@ impl<const D: usize> Pass<D> for FarFieldHoldPass {
         Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let r2 = self.radius2;
-        let p = &mut ctx.particles;
+        let p = ctx.particles.arrays_mut();
         p.velocities[..nf].par_iter_mut().zip(&p.positions[..nf]).with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(
             |(v, x)| {
                 if beyond(x, r2) {
@@ -123,9 +123,9 @@ impl<const D: usize> Pass<D> for FarFieldHoldPass {
 
 /// Number of fluid particles beyond the radius (`r2` = infinity: none).
 pub fn frozen_count<const D: usize>(ctx: &Context<D>, r2: f64) -> usize {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     if !r2.is_finite() {
         return 0;
     }
-    ctx.particles.positions[..nf].iter().filter(|x| beyond(*x, r2)).count()
+    ctx.particles.positions()[..nf].iter().filter(|x| beyond(*x, r2)).count()
 }

@@ -241,7 +241,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         }
 
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         for &w in nl.fluid_wall.row(i) {
             let w = w as usize;
             let q = &pk[w];
@@ -342,7 +342,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let n = ctx.particles.len();
         let mut packed = std::mem::take(&mut self.packed);
         if packed.len() != n {
@@ -365,8 +365,8 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
             let (p, eos) = (&ctx.particles, &ctx.eos);
             let eps = prm.tensile_correction;
             let pack = |k: usize| {
-                let rho = p.densities[k];
-                let pr = p.pressures[k];
+                let rho = p.densities()[k];
+                let pr = p.pressures()[k];
                 let p_rho2 = pr / (rho * rho);
                 let tens = if !tensile {
                     0.0
@@ -376,12 +376,12 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                     0.01 * p_rho2
                 };
                 Packed {
-                    x: p.positions[k],
-                    v: p.velocities[k],
+                    x: p.positions()[k],
+                    v: p.velocities()[k],
                     rho,
                     p: pr,
                     c: eos.sound(rho),
-                    m: p.masses[k],
+                    m: p.masses()[k],
                     p_rho2,
                     tens,
                 }

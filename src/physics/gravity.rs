@@ -18,7 +18,7 @@ impl<const D: usize> Pass<D> for GravityPass {
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let g = ctx.params.gravity;
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a += g);
         Ok(())
     }

@@ -31,8 +31,8 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE | Fields::NEIGHBOURS, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
-        ctx.neighbours.update(&ctx.particles.positions, nf);
+        let nf = ctx.particles.n_fluid();
+        ctx.neighbours.update(ctx.particles.positions(), nf);
         let kernel = ctx.kernel;
         let h = kernel.h;
         let dx = ctx.params.dx;
@@ -44,10 +44,10 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let nl = &ctx.neighbours;
         self.shift.resize(nf * D, 0.0);
         self.shift.par_chunks_mut(D).with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
-            let xi = p.positions[i];
+            let xi = p.positions()[i];
             let mut grad = Vector::<D>::zeros();
             let mut grad_c = Vector::<D>::zeros();
-            let mut c = p.masses[i] / p.densities[i] * kernel.w(0.0);
+            let mut c = p.masses()[i] / p.densities()[i] * kernel.w(0.0);
             let mut add = |xj: &Vector<D>, vj: f64| {
                 let x_ij = nl.domain.displacement(&xi, xj);
                 let r = x_ij.norm();
@@ -63,13 +63,13 @@ impl<const D: usize> Pass<D> for ShiftingPass {
             };
             for &j in nl.fluid_fluid.row(i) {
                 let j = j as usize;
-                add(&p.positions[j], p.masses[j] / p.densities[j]);
+                add(&p.positions()[j], p.masses()[j] / p.densities()[j]);
             }
             for &w in nl.fluid_wall.row(i) {
                 let w = w as usize;
-                add(&p.positions[w], p.masses[w] / rho0);
+                add(&p.positions()[w], p.masses()[w] / rho0);
             }
-            let mut dr = grad * (-a * h * p.velocities[i].norm() * dt);
+            let mut dr = grad * (-a * h * p.velocities()[i].norm() * dt);
             if c < 0.9 {
                 // free surface: keep only the tangential part
                 let n2 = grad_c.norm_squared();
@@ -87,7 +87,7 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let shift = &self.shift;
         let dom = ctx.neighbours.domain;
         let periodic = dom.any_periodic();
-        ctx.particles.positions[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(
+        ctx.particles.positions_mut()[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(
             |(i, x)| {
                 for k in 0..D {
                     x[k] += shift[i * D + k];

@@ -49,7 +49,7 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let kernel = ctx.kernel;
         let eos = ctx.eos;
         let g = ctx.params.gravity;
@@ -60,7 +60,8 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         let p = &mut ctx.particles;
         for &w in &ctx.neighbours.released_walls {
             let k = nf + w as usize;
-            (p.pressures[k], p.densities[k]) = (0.0, eos.rest_density);
+            p.pressures_mut()[k] = 0.0;
+            p.densities_mut()[k] = eos.rest_density;
             if do_vel {
                 ctx.wall_velocity[w as usize] = crate::particles::Vector::<D>::zeros();
             }
@@ -68,8 +69,8 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         ctx.neighbours.released_walls.clear();
         let nl = &ctx.neighbours;
         let dom = nl.domain;
-        let (pos, vel) = (&p.positions, &p.velocities);
-        let (rho_f, p_f) = (&p.densities[..nf], &p.pressures[..nf]);
+        let (pos, vel) = (&p.positions(), &p.velocities());
+        let (rho_f, p_f) = (&p.densities()[..nf], &p.pressures()[..nf]);
         let w0 = kernel.w(0.0);
         let floor = self.pressure_floor;
         // the state of active wall k (wall particle nf + active[k])
@@ -124,7 +125,8 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
         let mut clamps = 0u64;
         for (&w, st) in active.iter().zip(&states) {
             let k = nf + w as usize;
-            (p.pressures[k], p.densities[k]) = (st.p, st.rho);
+            p.pressures_mut()[k] = st.p;
+            p.densities_mut()[k] = st.rho;
             if do_vel {
                 ctx.wall_velocity[w as usize] = st.v;
             }

@@ -75,7 +75,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
         Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, adds: Fields::XSPH, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -88,12 +88,12 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
             self.packed.resize(nf, XsphPacked::zero());
         }
         self.packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
-            q.x = p.positions[k];
-            q.v = p.velocities[k];
-            q.rho = p.densities[k];
-            q.p = p.pressures[k];
-            q.c = eos.sound(p.densities[k]);
-            q.vol = p.masses[k] / p.densities[k];
+            q.x = p.positions()[k];
+            q.v = p.velocities()[k];
+            q.rho = p.densities()[k];
+            q.p = p.pressures()[k];
+            q.c = eos.sound(p.densities()[k]);
+            q.vol = p.masses()[k] / p.densities()[k];
         });
         let packed = &self.packed;
         // p / rho^2 is not used by the XSPH velocity: left at 0
@@ -169,7 +169,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -180,8 +180,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
         let force = &ctx.rates.conservative;
         let far2 = self.far_field_r2;
         // the same pair tests as `XsphPass`, so both skip the same pairs
-        let state =
-            |k: usize| SideState::new(p.velocities[k], p.densities[k], p.pressures[k], eos.sound(p.densities[k]));
+        let state = |k: usize| {
+            SideState::new(p.velocities()[k], p.densities()[k], p.pressures()[k], eos.sound(p.densities()[k]))
+        };
         ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(j, acc)| {
             let sj = state(j);
             // sum_i A_ij F_i (A_ij: the weight of j in i's XSPH sum) and the
@@ -190,24 +191,24 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
             // its row of A is zero
             let mut gather = Vector::<D>::zeros();
             let mut row = 0.0;
-            let v_j = p.masses[j] / p.densities[j];
+            let v_j = p.masses()[j] / p.densities()[j];
             for &i in nl.fluid_fluid.row(j) {
                 let i = i as usize;
-                let r2 = nl.domain.displacement(&p.positions[i], &p.positions[j]).norm_squared();
+                let r2 = nl.domain.displacement(&p.positions()[i], &p.positions()[j]).norm_squared();
                 if !range.takes(r2) {
                     continue;
                 }
                 let si = state(i);
                 let w = kernel.w(r2.sqrt());
-                if !crate::physics::far_field::beyond(&p.positions[i], far2) {
+                if !crate::physics::far_field::beyond(&p.positions()[i], far2) {
                     gather += force[i] * (eps2 * v_j * w * flux.xsph_weight(&si, &sj));
                 }
-                row += eps2 * (p.masses[i] / p.densities[i]) * w * flux.xsph_weight(&sj, &si);
+                row += eps2 * (p.masses()[i] / p.densities()[i]) * w * flux.xsph_weight(&sj, &si);
             }
-            if crate::physics::far_field::beyond(&p.positions[j], far2) {
+            if crate::physics::far_field::beyond(&p.positions()[j], far2) {
                 row = 0.0;
             }
-            *acc += (gather - force[j] * row) / p.masses[j];
+            *acc += (gather - force[j] * row) / p.masses()[j];
         });
         Ok(())
     }
@@ -287,13 +288,13 @@ mod tests {
         let (mut vg, mut fd, mut scale) = (0.0, 0.0, 0.0);
         let mut g_sum = Vector::<2>::zeros();
         let mut g_abs = 0.0;
-        for j in 0..p.n_fluid {
-            let g = (on.ctx.rates.acc[j] - off.ctx.rates.acc[j]) * p.masses[j];
+        for j in 0..p.n_fluid() {
+            let g = (on.ctx.rates.acc[j] - off.ctx.rates.acc[j]) * p.masses()[j];
             let d_lin = on.ctx.rates.xsph[j] - rest.ctx.rates.xsph[j];
             let f = on.ctx.rates.conservative[j];
-            vg += p.velocities[j].dot(&g);
+            vg += p.velocities()[j].dot(&g);
             fd += f.dot(&d_lin);
-            scale += p.velocities[j].norm() * g.norm();
+            scale += p.velocities()[j].norm() * g.norm();
             g_sum += g;
             g_abs += g.norm();
         }

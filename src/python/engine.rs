@@ -163,7 +163,7 @@ impl Engine {
     }
     #[getter]
     fn n_fluid(&self) -> usize {
-        with_sim!(&self.inner, s => s.ctx.particles.n_fluid)
+        with_sim!(&self.inner, s => s.ctx.particles.n_fluid())
     }
     #[getter]
     fn sound_speed(&self) -> f64 {
@@ -181,19 +181,19 @@ impl Engine {
 
     #[getter]
     fn positions<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        view!(slf, s => s.ctx.particles.positions)
+        view!(slf, s => s.ctx.particles.positions())
     }
     #[getter]
     fn velocities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        view!(slf, s => s.ctx.particles.velocities)
+        view!(slf, s => s.ctx.particles.velocities())
     }
     #[getter]
     fn densities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.densities)
+        view!(slf, s => s.ctx.particles.densities())
     }
     #[getter]
     fn pressures<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.pressures)
+        view!(slf, s => s.ctx.particles.pressures())
     }
     /// Virial pressure of the pairwise surface-tension model (fluid only);
     /// None unless one is on.
@@ -214,20 +214,20 @@ impl Engine {
     }
     #[getter]
     fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.masses)
+        view!(slf, s => s.ctx.particles.masses())
     }
     #[getter]
     fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
-        view!(slf, s => s.ctx.particles.kinds)
+        view!(slf, s => s.ctx.particles.kinds())
     }
     #[getter]
     fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
-        view!(slf, s => s.ctx.particles.ids)
+        view!(slf, s => s.ctx.particles.ids())
     }
     /// Specific internal energy view, or None when the energy equation is off.
     #[getter]
     fn energies<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        view!(optional slf, s => s.ctx.particles.energies)
+        view!(optional slf, s => s.ctx.particles.energies())
     }
 
     /// Replace the fluid velocities (shape (n_fluid, dim), finite).

@@ -64,10 +64,11 @@ impl<T: Element> Lend for Scalars<T> {
         self.len
     }
     fn lend<'py>(self, owner: &Bound<'py, Engine>) -> Bound<'py, PyArray1<T>> {
-        // SAFETY: the buffer belongs to the engine, is never reallocated
-        // (particle storage is sized once), and the array keeps the engine
-        // alive through its base object, so the pointer stays valid as long
-        // as the view.
+        // SAFETY: the buffer belongs to the engine and never moves: the
+        // particle arrays are boxed slices that only `Particles` could
+        // replace (it never does), the other fields are sized once at
+        // construction; and the array keeps the engine alive through its
+        // base object, so the pointer stays valid as long as the view.
         let view = unsafe { ArrayView1::from_shape_ptr(self.len, self.ptr) };
         let arr = unsafe { PyArray1::borrow_from_array(&view, owner.clone().into_any()) };
         // SAFETY: clearing the WRITEABLE flag of an array we just created.

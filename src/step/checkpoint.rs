@@ -22,7 +22,7 @@ impl<const D: usize> Simulation<D> {
         dt0_acoustic: f64,
         counters: [u64; 4],
     ) {
-        let p = &mut self.ctx.particles;
+        let p = self.ctx.particles.arrays_mut();
         p.positions.copy_from_slice(positions);
         p.velocities.copy_from_slice(velocities);
         p.densities.copy_from_slice(densities);
@@ -68,7 +68,7 @@ impl<const D: usize> Simulation<D> {
     /// Rebuild the neighbour lists from the reference positions of a
     /// checkpoint, so the restarted run sums in the same order.
     pub fn restore_neighbour_reference(&mut self, reference: &[Vector<D>]) {
-        let nf = self.ctx.particles.n_fluid;
+        let nf = self.ctx.particles.n_fluid();
         self.ctx.neighbours.rebuild_from(reference, nf);
     }
 }

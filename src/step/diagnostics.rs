@@ -194,7 +194,7 @@ pub fn pressure_noise<const D: usize>(ctx: &crate::step::pipeline::Context<D>) -
     let p = &ctx.particles;
     let nl = &ctx.neighbours;
     let kernel = ctx.kernel;
-    let nf = p.n_fluid;
+    let nf = p.n_fluid();
     if nf == 0 {
         return 0.0;
     }
@@ -203,16 +203,16 @@ pub fn pressure_noise<const D: usize>(ctx: &crate::step::pipeline::Context<D>) -
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN)
         .map(|i| {
-            let vi = p.masses[i] / p.densities[i];
-            let (mut num, mut den) = (vi * p.pressures[i] * w0, vi * w0);
+            let vi = p.masses()[i] / p.densities()[i];
+            let (mut num, mut den) = (vi * p.pressures()[i] * w0, vi * w0);
             for &j in nl.fluid_fluid.row(i) {
                 let j = j as usize;
-                let w = kernel.w(nl.domain.displacement(&p.positions[i], &p.positions[j]).norm());
-                let vj = p.masses[j] / p.densities[j];
-                num += vj * p.pressures[j] * w;
+                let w = kernel.w(nl.domain.displacement(&p.positions()[i], &p.positions()[j]).norm());
+                let vj = p.masses()[j] / p.densities()[j];
+                num += vj * p.pressures()[j] * w;
                 den += vj * w;
             }
-            p.pressures[i] - num / den
+            p.pressures()[i] - num / den
         })
         .collect();
     let mean = residual.iter().sum::<f64>() / nf as f64;

@@ -61,7 +61,7 @@ const MAX_IDS: usize = 10;
 
 impl<const D: usize> Context<D> {
     fn id_list(&self, idx: &[usize]) -> String {
-        let s: Vec<String> = idx.iter().take(MAX_IDS).map(|&i| self.particles.ids[i].to_string()).collect();
+        let s: Vec<String> = idx.iter().take(MAX_IDS).map(|&i| self.particles.ids()[i].to_string()).collect();
         if idx.len() > MAX_IDS {
             format!("{} ...", s.join(", "))
         } else {
@@ -119,7 +119,7 @@ pub fn check<const D: usize>(
     counters: &mut GuardCounters,
     warnings: &mut Vec<Warning>,
 ) -> Result<(), SimError> {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     let p = &ctx.particles;
     let nl = &ctx.neighbours;
     let dx = ctx.params.dx;
@@ -147,7 +147,9 @@ pub fn check<const D: usize>(
                         .fluid_wall
                         .row(i)
                         .iter()
-                        .map(|&w| kernel.w(nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm()))
+                        .map(|&w| {
+                            kernel.w(nl.domain.displacement(&p.positions()[i], &p.positions()[w as usize]).norm())
+                        })
                         .sum();
                     s * vol > critical
                 })
@@ -164,8 +166,8 @@ pub fn check<const D: usize>(
                     bad.len().max(1),
                     limits.penetration,
                     ctx.id_list(&bad),
-                    p.ids[worst],
-                    p.positions[worst].as_slice()
+                    p.ids()[worst],
+                    p.positions()[worst].as_slice()
                 ),
             });
         }
@@ -173,7 +175,7 @@ pub fn check<const D: usize>(
 
     // compression |rho/rho0 - 1|
     let rho0 = ctx.eos.rest_density;
-    let (imax, cmax) = p.densities[..nf]
+    let (imax, cmax) = p.densities()[..nf]
         .par_iter()
         .with_min_len(crate::MIN_PAR_LEN_CHEAP)
         .enumerate()
@@ -197,7 +199,7 @@ pub fn check<const D: usize>(
             message: format!(
                 "density of particle id {} deviates {}% from rest (limit {:.0}%); the weakly \
                  compressible assumption fails: raise the sound speed",
-                p.ids[imax],
+                p.ids()[imax],
                 past(100.0 * cmax, 100.0 * limits.compression_error, 1),
                 100.0 * limits.compression_error
             ),
@@ -210,7 +212,7 @@ pub fn check<const D: usize>(
             step,
             message: format!(
                 "density of particle id {} deviates {}% from rest (warning above {:.0}%)",
-                p.ids[imax],
+                p.ids()[imax],
                 past(100.0 * cmax, 100.0 * limits.compression_warn, 1),
                 100.0 * limits.compression_warn
             ),
@@ -225,7 +227,11 @@ pub fn check<const D: usize>(
         // pair is tracked among fluid-fluid pairs only (and is absent when
         // no fluid particle has a fluid neighbour)
         let closest = if stats.pair.0 != u32::MAX && stats.pair.1 != u32::MAX {
-            format!("; closest fluid pair: ids {} and {}", p.ids[stats.pair.0 as usize], p.ids[stats.pair.1 as usize])
+            format!(
+                "; closest fluid pair: ids {} and {}",
+                p.ids()[stats.pair.0 as usize],
+                p.ids()[stats.pair.1 as usize]
+            )
         } else {
             String::new()
         };
@@ -247,7 +253,7 @@ pub fn check<const D: usize>(
         let rel = rmin / dx;
         counters.min_pair_distance =
             if counters.min_pair_distance == 0.0 { rel } else { counters.min_pair_distance.min(rel) };
-        let ids = format!("{} and {}", p.ids[pair.0], p.ids[pair.1]);
+        let ids = format!("{} and {}", p.ids()[pair.0], p.ids()[pair.1]);
         if rel < limits.pair_distance_error {
             let shown = past(rel, limits.pair_distance_error, 3);
             return Err(SimError::Stability {

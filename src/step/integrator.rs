@@ -106,45 +106,45 @@ impl<const D: usize> StepStart<D> {
     pub fn new(ctx: &Context<D>) -> Self {
         let p = &ctx.particles;
         Self {
-            positions: p.positions[..p.n_fluid].to_vec(),
-            velocities: p.velocities[..p.n_fluid].to_vec(),
-            densities: p.densities.clone(),
-            pressures: p.pressures.clone(),
-            energies: p.energies.clone(),
+            positions: p.positions()[..p.n_fluid()].to_vec(),
+            velocities: p.velocities()[..p.n_fluid()].to_vec(),
+            densities: p.densities().to_vec(),
+            pressures: p.pressures().to_vec(),
+            energies: p.energies().to_vec(),
         }
     }
 
     pub fn save(&mut self, ctx: &Context<D>) {
         let p = &ctx.particles;
-        let nf = p.n_fluid;
-        par_copy(&mut self.positions, &p.positions[..nf]);
-        par_copy(&mut self.velocities, &p.velocities[..nf]);
-        par_copy(&mut self.densities, &p.densities);
-        par_copy(&mut self.pressures, &p.pressures);
-        par_copy(&mut self.energies, &p.energies);
+        let nf = p.n_fluid();
+        par_copy(&mut self.positions, &p.positions()[..nf]);
+        par_copy(&mut self.velocities, &p.velocities()[..nf]);
+        par_copy(&mut self.densities, p.densities());
+        par_copy(&mut self.pressures, p.pressures());
+        par_copy(&mut self.energies, p.energies());
     }
 
     /// Put the saved state back, in place (numpy views stay valid).
     pub fn restore(&self, ctx: &mut Context<D>) {
-        let p = &mut ctx.particles;
-        let nf = p.n_fluid;
+        let nf = ctx.particles.n_fluid();
+        let p = ctx.particles.arrays_mut();
         par_copy(&mut p.positions[..nf], &self.positions);
         par_copy(&mut p.velocities[..nf], &self.velocities);
-        par_copy(&mut p.densities, &self.densities);
-        par_copy(&mut p.pressures, &self.pressures);
-        par_copy(&mut p.energies, &self.energies);
+        par_copy(p.densities, &self.densities);
+        par_copy(p.pressures, &self.pressures);
+        par_copy(p.energies, &self.energies);
     }
 
     /// S = S^n + tau R(current), then p = p(rho). The position rate uses
     /// the current velocity (v^n in the predictor, v^{n+1/2} in the
     /// corrector) plus the XSPH correction.
     pub fn advance(&self, ctx: &mut Context<D>, tau: f64) {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let eos = ctx.eos;
         let dom = ctx.neighbours.domain;
         let periodic = dom.any_periodic();
         let rates = &ctx.rates;
-        let p = &mut ctx.particles;
+        let p = ctx.particles.arrays_mut();
         (&mut p.positions[..nf], &mut p.velocities[..nf])
             .into_par_iter()
             .with_min_len(crate::MIN_PAR_LEN_CHEAP)
@@ -188,9 +188,9 @@ fn par_copy<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
 
 /// Kick: v += tau a.
 pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     let rates = &ctx.rates;
-    let p = &mut ctx.particles;
+    let p = ctx.particles.arrays_mut();
     p.velocities[..nf]
         .par_iter_mut()
         .with_min_len(crate::MIN_PAR_LEN_CHEAP)
@@ -200,10 +200,10 @@ pub fn kick<const D: usize>(ctx: &mut Context<D>, tau: f64) {
 
 /// rho += tau d rho/dt (and e += tau de/dt), then p = p(rho).
 pub fn advance_density<const D: usize>(ctx: &mut Context<D>, tau: f64) {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     let eos = ctx.eos;
     let rates = &ctx.rates;
-    let p = &mut ctx.particles;
+    let p = ctx.particles.arrays_mut();
     (&mut p.densities[..nf], &mut p.pressures[..nf])
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN_CHEAP)
@@ -234,11 +234,11 @@ fn position_rate<const D: usize>(v: &Vector<D>, xsph: &[Vector<D>], i: usize) ->
 
 /// Drift: x += dt (v + XSPH correction), wrapped into a periodic box.
 pub fn drift<const D: usize>(ctx: &mut Context<D>, dt: f64) {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     let dom = ctx.neighbours.domain;
     let periodic = dom.any_periodic();
     let rates = &ctx.rates;
-    let p = &mut ctx.particles;
+    let p = ctx.particles.arrays_mut();
     (&mut p.positions[..nf], &p.velocities[..nf])
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN_CHEAP)

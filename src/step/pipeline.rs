@@ -159,7 +159,7 @@ impl<const D: usize> Context<D> {
     /// correction and Shepard sums (docs/theory.md §6.1, 6.2).
     #[inline]
     pub fn wall_volume(&self, w: usize) -> f64 {
-        self.particles.masses[w] / self.eos.rest_density
+        self.particles.masses()[w] / self.eos.rest_density
     }
 }
 

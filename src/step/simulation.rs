@@ -5,7 +5,7 @@
 use crate::error::SimError;
 use crate::numerics::kernel::Kernel;
 use crate::numerics::neighbours::NeighbourLists;
-use crate::particles::{Particles, Vector, FLUID, WALL};
+use crate::particles::{Arrays, Particles, Vector, FLUID, WALL};
 use crate::physics::eos::Tait;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfParams, SurfaceFields, SurfaceTensionModel,
@@ -81,17 +81,19 @@ impl<const D: usize> Simulation<D> {
         let pressures: Vec<f64> = densities.iter().map(|&r| eos.pressure(r)).collect();
         let mut kinds = vec![FLUID; nf];
         kinds.resize(n, WALL);
-        let particles = Particles {
-            n_fluid: nf,
-            positions,
-            velocities,
-            densities,
-            pressures,
-            masses,
-            kinds,
-            ids: (0..n as u64).collect(),
-            energies: if ph.energy { vec![0.0; n] } else { vec![] },
-        };
+        let particles = Particles::new(
+            nf,
+            Arrays {
+                positions,
+                velocities,
+                densities,
+                pressures,
+                masses,
+                kinds,
+                ids: (0..n as u64).collect(),
+                energies: if ph.energy { vec![0.0; n] } else { vec![] },
+            },
+        );
 
         let gravity = scene.gravity();
         let visc = ph.viscosity.is_some_and(|m| m > 0.0);
@@ -142,7 +144,7 @@ impl<const D: usize> Simulation<D> {
         };
         // Verlet skin of 15% of the support: lists are rebuilt every few steps
         let neighbours =
-            NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, &particles.positions, nf);
+            NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, particles.positions(), nf);
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
         let xsph_force = ph.xsph > 0.0 && s_ff > 0.0 && ph.xsph_energy_consistent;
         let rates = Rates {
@@ -227,7 +229,7 @@ impl<const D: usize> Simulation<D> {
         self.ctx.neighbours.all_walls_active = !on;
         let reference = self.ctx.neighbours.reference().to_vec();
         if !reference.is_empty() {
-            let nf = self.ctx.particles.n_fluid;
+            let nf = self.ctx.particles.n_fluid();
             self.ctx.neighbours.rebuild_from(&reference, nf);
         }
     }
@@ -235,13 +237,13 @@ impl<const D: usize> Simulation<D> {
     /// Copy new velocities into the fluid (validated by the caller).
     pub fn set_fluid_velocities(&mut self, v: &[Vector<D>]) {
         self.rates_valid = false;
-        let nf = self.ctx.particles.n_fluid;
-        self.ctx.particles.velocities[..nf].copy_from_slice(v);
+        let nf = self.ctx.particles.n_fluid();
+        self.ctx.particles.velocities_mut()[..nf].copy_from_slice(v);
     }
 
     pub fn kinetic_energy(&self) -> f64 {
         let p = &self.ctx.particles;
-        (0..p.n_fluid).map(|i| 0.5 * p.masses[i] * p.velocities[i].norm_squared()).sum()
+        (0..p.n_fluid()).map(|i| 0.5 * p.masses()[i] * p.velocities()[i].norm_squared()).sum()
     }
 
     /// Kinetic + internal + gravitational + IIF pair potential (J, or J/m in 2D).
@@ -249,9 +251,9 @@ impl<const D: usize> Simulation<D> {
         let p = &self.ctx.particles;
         let g = self.ctx.params.gravity;
         let mut e = 0.0;
-        for i in 0..p.n_fluid {
-            let internal = if p.energies.is_empty() { 0.0 } else { p.energies[i] };
-            e += p.masses[i] * (internal + 0.5 * p.velocities[i].norm_squared() - g.dot(&p.positions[i]));
+        for i in 0..p.n_fluid() {
+            let internal = if p.energies().is_empty() { 0.0 } else { p.energies()[i] };
+            e += p.masses()[i] * (internal + 0.5 * p.velocities()[i].norm_squared() - g.dot(&p.positions()[i]));
         }
         e + self.surface_energy()
     }
@@ -264,18 +266,18 @@ impl<const D: usize> Simulation<D> {
         }
         let mut nl = self.ctx.neighbours.clone();
         let p = &self.ctx.particles;
-        nl.update(&p.positions, p.n_fluid);
+        nl.update(p.positions(), p.n_fluid());
         let h = self.ctx.kernel.h;
         let mut e = 0.0;
-        for i in 0..p.n_fluid {
+        for i in 0..p.n_fluid() {
             for &j in nl.fluid_fluid.row(i) {
                 if (j as usize) > i {
-                    let r = nl.domain.displacement(&p.positions[i], &p.positions[j as usize]).norm();
+                    let r = nl.domain.displacement(&p.positions()[i], &p.positions()[j as usize]).norm();
                     e += prm.s_ff * h * crate::physics::surface_tension::potential(r / h);
                 }
             }
             for &w in nl.fluid_wall.row(i) {
-                let r = nl.domain.displacement(&p.positions[i], &p.positions[w as usize]).norm();
+                let r = nl.domain.displacement(&p.positions()[i], &p.positions()[w as usize]).norm();
                 e += prm.s_fw * h * crate::physics::surface_tension::potential(r / h);
             }
         }

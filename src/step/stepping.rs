@@ -59,8 +59,8 @@ impl<const D: usize> Simulation<D> {
                 // displacement test cannot see that the lists are stale:
                 // rebuild at the restored state (only on failure, so a run
                 // without failures sums exactly as before)
-                let nf = self.ctx.particles.n_fluid;
-                self.ctx.neighbours.rebuild_from(&self.ctx.particles.positions, nf);
+                let nf = self.ctx.particles.n_fluid();
+                self.ctx.neighbours.rebuild_from(self.ctx.particles.positions(), nf);
             }
             // The decision reads only the error and dt, both independent
             // of the thread count (the guards reduce with index
@@ -150,7 +150,7 @@ impl<const D: usize> Simulation<D> {
         let ts = stable_time_step(&self.ctx, true);
         self.pipeline.record("time_step", t0.elapsed().as_secs_f64());
         if ts.dt < 1e-3 * self.dt0_acoustic {
-            let id = self.ctx.particles.ids.get(ts.particle).copied().unwrap_or(0);
+            let id = self.ctx.particles.ids().get(ts.particle).copied().unwrap_or(0);
             return Err(SimError::Stability {
                 hazard: "time-step collapse".into(),
                 retry: Default::default(),
@@ -191,8 +191,8 @@ impl<const D: usize> Simulation<D> {
     }
 
     fn check_rates_inner(&self, pass: &str) -> Result<(), SimError> {
-        let nf = self.ctx.particles.n_fluid;
-        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &self.ctx.particles.ids };
+        let nf = self.ctx.particles.n_fluid();
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: self.ctx.particles.ids() };
         let r = &self.ctx.rates;
         chk.vector("acceleration", pass, &r.acc[..nf])?;
         chk.scalar("density rate", pass, &r.drho[..nf])?;
@@ -214,17 +214,17 @@ impl<const D: usize> Simulation<D> {
 
     fn check_state_inner(&self, pass: &str) -> Result<(), SimError> {
         let p = &self.ctx.particles;
-        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: &p.ids };
-        let nf = p.n_fluid;
+        let chk = FieldCheck::<D> { step: self.ctx.step + 1, time: self.ctx.time, ids: p.ids() };
+        let nf = p.n_fluid();
         // wall particles never move, and only the active ones change state
         // (the others keep the finite state of a wall without fluid support)
         let walls = &self.ctx.neighbours.active_walls;
-        chk.vector("position", pass, &p.positions[..nf])?;
-        chk.vector("velocity", pass, &p.velocities[..nf])?;
-        chk.scalar("density", pass, &p.densities[..nf])?;
-        chk.scalar_subset("density", pass, &p.densities, nf, walls)?;
-        chk.scalar("pressure", pass, &p.pressures[..nf])?;
-        chk.scalar_subset("pressure", pass, &p.pressures, nf, walls)?;
+        chk.vector("position", pass, &p.positions()[..nf])?;
+        chk.vector("velocity", pass, &p.velocities()[..nf])?;
+        chk.scalar("density", pass, &p.densities()[..nf])?;
+        chk.scalar_subset("density", pass, p.densities(), nf, walls)?;
+        chk.scalar("pressure", pass, &p.pressures()[..nf])?;
+        chk.scalar_subset("pressure", pass, p.pressures(), nf, walls)?;
         Ok(())
     }
 }

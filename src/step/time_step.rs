@@ -35,14 +35,14 @@ pub struct TimeStep {
 /// dt = min(C h/(c + |v|)_min, 0.125 h^2/nu, 0.25 sqrt(h/|a|)_min,
 /// 0.25 sqrt(rho0 h^3 / (2 pi sigma))).
 pub fn stable_time_step<const D: usize>(ctx: &Context<D>, use_acc: bool) -> TimeStep {
-    let nf = ctx.particles.n_fluid;
+    let nf = ctx.particles.n_fluid();
     let h = ctx.kernel.h;
     let eos = &ctx.eos;
     let p = &ctx.particles;
     let (ac_idx, ac_dt) = (0..nf)
         .into_par_iter()
         .with_min_len(crate::MIN_PAR_LEN_CHEAP)
-        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities[i]) + p.velocities[i].norm())))
+        .map(|i| (i, ctx.params.cfl * h / (eos.sound(p.densities()[i]) + p.velocities()[i].norm())))
         .reduce(
             || (usize::MAX, f64::INFINITY),
             |a, b| {

@@ -144,7 +144,7 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
         Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::SURFACE_NORMAL, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
@@ -161,24 +161,24 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
             .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .for_each(|(i, ((n_out, u_out), w_out))| {
-                let xi = p.positions[i];
+                let xi = p.positions()[i];
                 let mut n = Vector::<D>::zeros();
                 for &j in nl.fluid_fluid.row(i) {
                     let j = j as usize;
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[j]);
                     let r2 = x_ij.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        n -= x_ij * (kernel.dw_over_r(r2.sqrt()) * p.masses[j] / p.densities[j]);
+                        n -= x_ij * (kernel.dw_over_r(r2.sqrt()) * p.masses()[j] / p.densities()[j]);
                     }
                 }
                 // -sum_w V_w grad_i W_iw points from the wall into the fluid
                 let mut wall = Vector::<D>::zeros();
                 for &w in nl.fluid_wall.row(i) {
                     let w = w as usize;
-                    let x_iw = nl.domain.displacement(&xi, &p.positions[w]);
+                    let x_iw = nl.domain.displacement(&xi, &p.positions()[w]);
                     let r2 = x_iw.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses[w] / rest);
+                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses()[w] / rest);
                     }
                 }
                 n += wall;
@@ -228,7 +228,7 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
@@ -253,21 +253,21 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                     *k_out = 0.0;
                     return;
                 }
-                let xi = p.positions[i];
+                let xi = p.positions()[i];
                 let (mut num, mut den) = (0.0, 0.0);
                 // the force's direction: the untwisted normals, smoothed
-                let mut smooth = normal[i] * (weight[i] * w0 * p.masses[i] / (p.densities[i] * normal[i].norm()));
+                let mut smooth = normal[i] * (weight[i] * w0 * p.masses()[i] / (p.densities()[i] * normal[i].norm()));
                 for &j in nl.fluid_fluid.row(i) {
                     let j = j as usize;
                     if weight[j] == 0.0 {
                         continue;
                     }
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[j]);
                     let r2 = x_ij.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
                         let r = r2.sqrt();
                         let (w, dw_r) = kernel.w_dw_over_r(r);
-                        let v_j = weight[j] * p.masses[j] / p.densities[j];
+                        let v_j = weight[j] * p.masses()[j] / p.densities()[j];
                         // grad_i W_ij = x_ij dW/dr / r; the tangential
                         // share of r_ij |grad_i W_ij| in the denominator
                         let cos = x_ij.dot(&ui);
@@ -282,7 +282,7 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                 let kappa = kappa_here / (1.0 + kappa_here * half_dx_per_direction);
                 *k_out = kappa;
                 let m = smooth.normalize();
-                *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities[i]);
+                *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities()[i]);
             });
         Ok(())
     }

@@ -116,18 +116,18 @@ impl<const D: usize> Pass<D> for IifPass {
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let inv_h = 1.0 / ctx.kernel.h;
         let (s_ff, s_fw) = (ctx.params.s_ff, ctx.params.s_fw);
         let min_r = 1e-6 * ctx.kernel.h;
         let force_on = |i: usize| {
-            let xi = p.positions[i];
+            let xi = p.positions()[i];
             let mut f = Vector::<D>::zeros();
             let mut virial = 0.0;
             for &j in nl.fluid_fluid.row(i) {
-                let x_ij = nl.domain.displacement(&xi, &p.positions[j as usize]);
+                let x_ij = nl.domain.displacement(&xi, &p.positions()[j as usize]);
                 let r = x_ij.norm();
                 if r > min_r {
                     let s = s_ff * force_law(r * inv_h);
@@ -137,7 +137,7 @@ impl<const D: usize> Pass<D> for IifPass {
             }
             if s_fw != 0.0 {
                 for &w in nl.fluid_wall.row(i) {
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[w as usize]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[w as usize]);
                     let r = x_ij.norm();
                     if r > min_r {
                         let s = s_fw * force_law(r * inv_h);
@@ -159,8 +159,8 @@ impl<const D: usize> Pass<D> for IifPass {
                 .enumerate()
                 .for_each(|(i, (a, pv))| {
                     let (f, v) = force_on(i);
-                    *a += f / p.masses[i];
-                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
+                    *a += f / p.masses()[i];
+                    *pv = v * virial_scale * p.densities()[i] / p.masses()[i];
                 });
         } else {
             // the energy-consistent XSPH pass needs the conservative force
@@ -174,9 +174,9 @@ impl<const D: usize> Pass<D> for IifPass {
                 .enumerate()
                 .for_each(|(i, ((a, c), pv))| {
                     let (f, v) = force_on(i);
-                    *a += f / p.masses[i];
-                    *c = f + g * p.masses[i];
-                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
+                    *a += f / p.masses()[i];
+                    *c = f + g * p.masses()[i];
+                    *pv = v * virial_scale * p.densities()[i] / p.masses()[i];
                 });
         }
         Ok(())
