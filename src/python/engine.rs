@@ -204,13 +204,13 @@ impl Engine {
     /// CSF curvature kappa_i = div n^ in 1/m (fluid only); None unless CSF is on.
     #[getter]
     fn curvatures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        view!(optional slf, s => s.ctx.surface.curvature)
+        view!(optional slf, s => s.ctx.surface.curvature())
     }
     /// CSF colour-gradient normals n_i in 1/m (fluid only, pointing out of
     /// the liquid); None unless CSF is on.
     #[getter]
     fn surface_normals<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
-        view!(optional slf, s => s.ctx.surface.normal)
+        view!(optional slf, s => s.ctx.surface.normal())
     }
     #[getter]
     fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {

@@ -141,7 +141,8 @@ pub struct Context<const D: usize> {
     pub surface: crate::physics::surface_tension::SurfaceFields<D>,
     /// Virial pressure of a pairwise surface-tension model (fluid only);
     /// empty unless one is on.
-    pub virial_pressure: Vec<f64>,
+    /// Lent to numpy as a view, so its length is fixed.
+    pub virial_pressure: Box<[f64]>,
     /// Wall velocity seen by the no-slip viscous term, 2 v_w - v^_w;
     /// empty unless viscosity is on with no-slip walls.
     pub wall_velocity: Vec<Vector<D>>,

@@ -176,7 +176,7 @@ impl<const D: usize> Simulation<D> {
             rates,
             correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
             surface: if csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
-            virial_pressure: if s_ff > 0.0 { vec![0.0; nf] } else { vec![] },
+            virial_pressure: if s_ff > 0.0 { vec![0.0; nf] } else { vec![] }.into_boxed_slice(),
             wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),

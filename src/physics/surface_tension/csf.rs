@@ -85,29 +85,43 @@ pub fn normal_weight(n_h: f64) -> f64 {
 }
 
 /// Per-particle surface fields of the CSF model (fluid particles only;
-/// empty unless CSF is on).
+/// empty unless CSF is on). The normals and curvatures are lent to numpy
+/// as views, so the buffers are sized once and private to this module:
+/// elsewhere they are read-only slices.
 #[derive(Clone, Debug, Default)]
 pub struct SurfaceFields<const D: usize> {
     /// Colour gradient n_i (1/m), pointing out of the liquid.
-    pub normal: Vec<Vector<D>>,
+    normal: Box<[Vector<D>]>,
     /// Unit normal used for the curvature, turned to the contact angle near
     /// a wall; zero where the normal is not reliable.
-    pub unit_normal: Vec<Vector<D>>,
+    unit_normal: Box<[Vector<D>]>,
     /// Curvature kappa_s of the surface at particle i (1/m), positive on a
     /// convex drop; zero where the normal is not reliable.
-    pub curvature: Vec<f64>,
+    curvature: Box<[f64]>,
     /// Weight of the normal in the curvature sums, in [0, 1] ([`normal_weight`]).
-    pub weight: Vec<f64>,
+    weight: Box<[f64]>,
 }
 
 impl<const D: usize> SurfaceFields<D> {
     pub fn new(n_fluid: usize) -> Self {
         Self {
-            normal: vec![Vector::<D>::zeros(); n_fluid],
-            unit_normal: vec![Vector::<D>::zeros(); n_fluid],
-            curvature: vec![0.0; n_fluid],
-            weight: vec![0.0; n_fluid],
+            normal: vec![Vector::<D>::zeros(); n_fluid].into_boxed_slice(),
+            unit_normal: vec![Vector::<D>::zeros(); n_fluid].into_boxed_slice(),
+            curvature: vec![0.0; n_fluid].into_boxed_slice(),
+            weight: vec![0.0; n_fluid].into_boxed_slice(),
         }
+    }
+    pub fn normal(&self) -> &[Vector<D>] {
+        &self.normal
+    }
+    pub fn unit_normal(&self) -> &[Vector<D>] {
+        &self.unit_normal
+    }
+    pub fn curvature(&self) -> &[f64] {
+        &self.curvature
+    }
+    pub fn weight(&self) -> &[f64] {
+        &self.weight
     }
 }
 
