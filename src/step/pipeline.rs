@@ -1,7 +1,10 @@
-//! The step as a pipeline of passes, built once from the scene's switches.
+//! The step as a pipeline of passes, built once from the scene's switches
+//! (by `super::scheme`).
 //!
-//! A pass reads and writes the shared [`Context`]; the pipeline runs the
-//! rate passes in order for every rate evaluation and times each one. An
+//! A pass reads and writes the shared [`Context`] and declares which of its
+//! fields it reads and what it does to the others ([`Access`]); the
+//! pipeline zeroes the rates and runs the rate passes in order for every
+//! rate evaluation, each adding its terms, and times each one. An
 //! effect that a scene leaves off is simply not in the list, and the fields
 //! only it would use stay empty (zero-length vectors), so it costs neither
 //! time nor memory. Each pass names the effects it computes, so `passes()`
@@ -54,7 +57,8 @@ pub struct Params<const D: usize> {
     pub tensile_correction: f64,
 }
 
-/// Per-particle rates of change written by the rate passes.
+/// Per-particle rates of change. All but `conservative` are zeroed at the
+/// start of every evaluation and summed by the rate passes.
 #[derive(Clone, Debug, Default)]
 pub struct Rates<const D: usize> {
     pub drho: Vec<f64>,
