@@ -7,10 +7,10 @@
 //!     DROPSPH_BENCH_MAX=100000 cargo bench --bench step   # skip 1e6
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use dropsph::kernel::KernelKind;
+use dropsph::numerics::kernel::KernelKind;
 use dropsph::particles::Vector;
 use dropsph::scene::{Formulation, PhysicsConfig, SceneConfig};
-use dropsph::simulation::Simulation;
+use dropsph::step::simulation::Simulation;
 use std::time::Duration;
 
 /// Water column a x 2a in a tank of length 4a, wall 3 layers, dx chosen
@@ -70,7 +70,7 @@ fn bench_step(c: &mut Criterion) {
             for threads in [1usize, 2] {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
                 let mut sim = pool.install(|| Simulation::new(dam_break(n, form)).unwrap());
-                group.throughput(Throughput::Elements(sim.ctx.particles.n_fluid as u64));
+                group.throughput(Throughput::Elements(sim.ctx.particles.n_fluid() as u64));
                 group.bench_function(BenchmarkId::new(format!("{name}/{threads}t"), n), |b| {
                     b.iter(|| pool.install(|| sim.step().unwrap()))
                 });

@@ -10,7 +10,7 @@ therefore requests angles, reads the ratio the engine actually used from
 ``dropsph.wetting.fit_contact_angle`` (circle fit to the free-surface
 particles more than 2h above the wall), averaged over the last capillary
 time. It prints ``CONTACT_ANGLE_TABLE`` lines in Rust syntax, ordered by
-increasing ratio (decreasing theta), as src/surface_tension.rs expects.
+increasing ratio (decreasing theta), as src/physics/surface_tension/iif.rs expects.
 
 --start requested (default) starts each drop as the cap of the requested
 angle (``scenes.sessile_drop``); --start 90 (or any angle) starts every
@@ -115,7 +115,7 @@ def main(argv=None) -> int:
     good = sorted((r for r in rows if "theta" in r and not r["error"]), key=lambda r: r["ratio"])
     thetas = [r["theta"] for r in good]
     monotone = all(b < a for a, b in zip(thetas, thetas[1:]))
-    print("\n// CONTACT_ANGLE_TABLE lines (src/surface_tension.rs): (s_fw/s_ff, theta in degrees), theta decreasing")
+    print("\n// CONTACT_ANGLE_TABLE lines (src/physics/surface_tension/iif.rs): (s_fw/s_ff, theta in degrees), theta decreasing")
     comment = "" if monotone else "// NOT USABLE (theta is not strictly decreasing in the ratio): "
     for r in good:
         print(f"    {comment}({r['ratio']:.4f}, {r['theta']:.1f}), // requested {r['requested']:g}, "

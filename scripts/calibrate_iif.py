@@ -17,7 +17,7 @@ used. The strengths are linear in kappa, so
 
 where kappa_current = s_ff / s0 is read from the running engine. The table
 lines are printed in the Rust syntax of ``CALIBRATION`` in
-src/surface_tension.rs. A fit that is not a usable calibration (sigma_num
+src/physics/surface_tension/iif.rs. A fit that is not a usable calibration (sigma_num
 <= 0, or a poor straight line) is printed commented out, with the reason.
 
 The same relaxed drops also give the energy route: the potential energy
@@ -253,7 +253,7 @@ def main(argv=None) -> int:
                       f"e_bulk = {ef['e_bulk']:.4e} J per particle, max residual = {ef['max_rel_residual']:.1%} "
                       f"of gamma S -> kappa_energy = {ef['kappa']:.4f}", flush=True)
                 results.append(res)
-    print("\n// CALIBRATION table lines (src/surface_tension.rs), Laplace route (docs/theory.md section 7.4):")
+    print("\n// CALIBRATION table lines (src/physics/surface_tension/iif.rs), Laplace route (docs/theory.md section 7.4):")
     for res in results:
         print(rust_line(res))
     print("// energy route (surface excess of the IIF + EOS energy of the same relaxed drops):")

@@ -1,6 +1,6 @@
 //! The fused fluid pair loop: continuity, momentum (pressure flux,
 //! artificial and physical viscosity) and, when asked, internal energy
-//! (docs/theory.md §5.1-5.4, paper eq. 3), plus the gravity pass.
+//! (docs/theory.md §5.1-5.4, paper eq. 3).
 //!
 //! One gather loop per fluid particle walks its fluid and wall neighbours
 //! in list order and writes only its own rates, so sums are identical on
@@ -8,11 +8,11 @@
 //! `KGC`) are compile-time parameters: an effect that is off is not in the
 //! compiled loop at all.
 
-use crate::diagnostics::Counters;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Matrix, PairStats, Pass, WallSlip};
-use crate::riemann::{Flux, SideState};
-use crate::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
+use crate::physics::riemann::{Flux, SideState};
+use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
+use crate::step::diagnostics::Counters;
+use crate::step::pipeline::{Access, Context, Fields, Matrix, PairStats, Pass, WallSlip};
 use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
@@ -27,6 +27,8 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     pub walls: bool,
     /// Monaghan artificial pressure is on (only for `effects`).
     pub tensile: bool,
+    /// The viscous term reads the no-slip wall velocity (only for `access`).
+    pub wall_velocity: bool,
     /// Use the AVX build of the pair loop when the CPU has AVX (see
     /// `particle_avx`); false forces the generic x86-64 code (tests).
     pub simd: bool,
@@ -239,7 +241,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         }
 
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         for &w in nl.fluid_wall.row(i) {
             let w = w as usize;
             let q = &pk[w];
@@ -327,8 +329,20 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         }
         e
     }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE
+                | Fields::NEIGHBOURS
+                | Fields::WALL_STATE.when(self.walls)
+                | Fields::CORRECTION.when(KGC)
+                | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity),
+            writes: Fields::PAIR_STATS,
+            adds: Fields::DRHO | Fields::ACC | Fields::DE.when(ENERGY),
+            overrides: Fields::NONE,
+        }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let n = ctx.particles.len();
         let mut packed = std::mem::take(&mut self.packed);
         if packed.len() != n {
@@ -351,8 +365,8 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
             let (p, eos) = (&ctx.particles, &ctx.eos);
             let eps = prm.tensile_correction;
             let pack = |k: usize| {
-                let rho = p.densities[k];
-                let pr = p.pressures[k];
+                let rho = p.densities()[k];
+                let pr = p.pressures()[k];
                 let p_rho2 = pr / (rho * rho);
                 let tens = if !tensile {
                     0.0
@@ -362,12 +376,12 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                     0.01 * p_rho2
                 };
                 Packed {
-                    x: p.positions[k],
-                    v: p.velocities[k],
+                    x: p.positions()[k],
+                    v: p.velocities()[k],
                     rho,
                     p: pr,
                     c: eos.sound(rho),
-                    m: p.masses[k],
+                    m: p.masses()[k],
                     p_rho2,
                     tens,
                 }
@@ -397,9 +411,9 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
-                    *dr = o.drho;
-                    *a = o.acc;
-                    *de = o.de;
+                    *dr += o.drho;
+                    *a += o.acc;
+                    *de += o.de;
                     o.stats
                 })
                 .reduce(PairStats::default, PairStats::combine)
@@ -410,8 +424,8 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .enumerate()
                 .map(|(i, (dr, a))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
-                    *dr = o.drho;
-                    *a = o.acc;
+                    *dr += o.drho;
+                    *a += o.acc;
                     o.stats
                 })
                 .reduce(PairStats::default, PairStats::combine)
@@ -424,31 +438,13 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
     }
 }
 
-/// Adds the body force g to every fluid particle.
-pub struct GravityPass;
-
-impl<const D: usize> Pass<D> for GravityPass {
-    fn name(&self) -> &'static str {
-        "gravity"
-    }
-    fn effects(&self) -> Vec<&'static str> {
-        vec!["gravity"]
-    }
-    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let g = ctx.params.gravity;
-        let nf = ctx.particles.n_fluid;
-        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).for_each(|a| *a += g);
-        Ok(())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
-    use crate::riemann::{ClassicFlux, RiemannFlux};
+    use crate::numerics::kernel::KernelKind;
+    use crate::physics::riemann::{ClassicFlux, RiemannFlux};
     use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
-    use crate::simulation::Simulation;
+    use crate::step::simulation::Simulation;
 
     /// A small 2D dam break (column 12 x 24 particles in a tank with three
     /// wall layers), stepped a little so that velocities are not zero.
@@ -504,8 +500,15 @@ mod tests {
         simd: bool,
         sim: &mut Simulation<2>,
     ) -> Vec<u64> {
-        let mut pass =
-            FluidRatesPass::<2, F, VISC, ENERGY, false> { flux, packed: Vec::new(), walls: true, tensile: true, simd };
+        let mut pass = FluidRatesPass::<2, F, VISC, ENERGY, false> {
+            flux,
+            packed: Vec::new(),
+            walls: true,
+            tensile: true,
+            wall_velocity: VISC,
+            simd,
+        };
+        sim.ctx.rates.zero();
         pass.run(&mut sim.ctx).unwrap();
         let r = &sim.ctx.rates;
         let mut bits: Vec<u64> = r.drho.iter().map(|v| v.to_bits()).collect();

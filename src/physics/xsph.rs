@@ -4,8 +4,8 @@
 //! excluded.
 
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
-use crate::riemann::{Flux, SideState};
+use crate::physics::riemann::{Flux, SideState};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// The pairs an XSPH sum takes: inside the kernel support (the Verlet lists
@@ -19,7 +19,7 @@ struct PairRange {
 }
 
 impl PairRange {
-    fn new(kernel: &crate::kernel::Kernel) -> Self {
+    fn new(kernel: &crate::numerics::kernel::Kernel) -> Self {
         let min_r = 1e-6 * kernel.h;
         Self { min_r2: min_r * min_r, max_r2: kernel.support() * kernel.support() }
     }
@@ -71,8 +71,11 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
     fn effects(&self) -> Vec<&'static str> {
         vec!["xsph"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, adds: Fields::XSPH, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -85,12 +88,12 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
             self.packed.resize(nf, XsphPacked::zero());
         }
         self.packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
-            q.x = p.positions[k];
-            q.v = p.velocities[k];
-            q.rho = p.densities[k];
-            q.p = p.pressures[k];
-            q.c = eos.sound(p.densities[k]);
-            q.vol = p.masses[k] / p.densities[k];
+            q.x = p.positions()[k];
+            q.v = p.velocities()[k];
+            q.rho = p.densities()[k];
+            q.p = p.pressures()[k];
+            q.c = eos.sound(p.densities()[k]);
+            q.vol = p.masses()[k] / p.densities()[k];
         });
         let packed = &self.packed;
         // p / rho^2 is not used by the XSPH velocity: left at 0
@@ -118,7 +121,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
                 let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
                 s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (qj.vol * w);
             }
-            *out = s * eps2;
+            *out += s * eps2;
         });
         Ok(())
     }
@@ -158,8 +161,15 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
     fn effects(&self) -> Vec<&'static str> {
         vec!["xsph", "surface_tension"]
     }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::CONSERVATIVE,
+            adds: Fields::ACC,
+            ..Access::default()
+        }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -170,8 +180,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
         let force = &ctx.rates.conservative;
         let far2 = self.far_field_r2;
         // the same pair tests as `XsphPass`, so both skip the same pairs
-        let state =
-            |k: usize| SideState::new(p.velocities[k], p.densities[k], p.pressures[k], eos.sound(p.densities[k]));
+        let state = |k: usize| {
+            SideState::new(p.velocities()[k], p.densities()[k], p.pressures()[k], eos.sound(p.densities()[k]))
+        };
         ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(j, acc)| {
             let sj = state(j);
             // sum_i A_ij F_i (A_ij: the weight of j in i's XSPH sum) and the
@@ -180,24 +191,24 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
             // its row of A is zero
             let mut gather = Vector::<D>::zeros();
             let mut row = 0.0;
-            let v_j = p.masses[j] / p.densities[j];
+            let v_j = p.masses()[j] / p.densities()[j];
             for &i in nl.fluid_fluid.row(j) {
                 let i = i as usize;
-                let r2 = nl.domain.displacement(&p.positions[i], &p.positions[j]).norm_squared();
+                let r2 = nl.domain.displacement(&p.positions()[i], &p.positions()[j]).norm_squared();
                 if !range.takes(r2) {
                     continue;
                 }
                 let si = state(i);
                 let w = kernel.w(r2.sqrt());
-                if !crate::far_field::beyond(&p.positions[i], far2) {
+                if !crate::physics::far_field::beyond(&p.positions()[i], far2) {
                     gather += force[i] * (eps2 * v_j * w * flux.xsph_weight(&si, &sj));
                 }
-                row += eps2 * (p.masses[i] / p.densities[i]) * w * flux.xsph_weight(&sj, &si);
+                row += eps2 * (p.masses()[i] / p.densities()[i]) * w * flux.xsph_weight(&sj, &si);
             }
-            if crate::far_field::beyond(&p.positions[j], far2) {
+            if crate::physics::far_field::beyond(&p.positions()[j], far2) {
                 row = 0.0;
             }
-            *acc += (gather - force[j] * row) / p.masses[j];
+            *acc += (gather - force[j] * row) / p.masses()[j];
         });
         Ok(())
     }
@@ -206,9 +217,9 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphForcePass<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
+    use crate::numerics::kernel::KernelKind;
     use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
-    use crate::simulation::Simulation;
+    use crate::step::simulation::Simulation;
 
     fn uniform(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -238,7 +249,7 @@ mod tests {
             formulation: Formulation::Riemann,
             xsph: 0.3,
             surface_tension: Some(0.07),
-            surface_tension_model: crate::surface_tension::SurfaceTensionModel::IifPaper,
+            surface_tension_model: crate::physics::surface_tension::SurfaceTensionModel::IifPaper,
             xsph_energy_consistent: consistent,
             gravity: vec![0.0, -9.81],
             sound_speed: Some(20.0),
@@ -277,13 +288,13 @@ mod tests {
         let (mut vg, mut fd, mut scale) = (0.0, 0.0, 0.0);
         let mut g_sum = Vector::<2>::zeros();
         let mut g_abs = 0.0;
-        for j in 0..p.n_fluid {
-            let g = (on.ctx.rates.acc[j] - off.ctx.rates.acc[j]) * p.masses[j];
+        for j in 0..p.n_fluid() {
+            let g = (on.ctx.rates.acc[j] - off.ctx.rates.acc[j]) * p.masses()[j];
             let d_lin = on.ctx.rates.xsph[j] - rest.ctx.rates.xsph[j];
             let f = on.ctx.rates.conservative[j];
-            vg += p.velocities[j].dot(&g);
+            vg += p.velocities()[j].dot(&g);
             fd += f.dot(&d_lin);
-            scale += p.velocities[j].norm() * g.norm();
+            scale += p.velocities()[j].norm() * g.norm();
             g_sum += g;
             g_abs += g.norm();
         }

@@ -51,7 +51,7 @@
 
 use crate::error::SimError;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// |n| h above which a normal counts as reliable (Morris 2000 uses 0.01 to
@@ -85,29 +85,43 @@ pub fn normal_weight(n_h: f64) -> f64 {
 }
 
 /// Per-particle surface fields of the CSF model (fluid particles only;
-/// empty unless CSF is on).
+/// empty unless CSF is on). The normals and curvatures are lent to numpy
+/// as views, so the buffers are sized once and private to this module:
+/// elsewhere they are read-only slices.
 #[derive(Clone, Debug, Default)]
 pub struct SurfaceFields<const D: usize> {
     /// Colour gradient n_i (1/m), pointing out of the liquid.
-    pub normal: Vec<Vector<D>>,
+    normal: Box<[Vector<D>]>,
     /// Unit normal used for the curvature, turned to the contact angle near
     /// a wall; zero where the normal is not reliable.
-    pub unit_normal: Vec<Vector<D>>,
+    unit_normal: Box<[Vector<D>]>,
     /// Curvature kappa_s of the surface at particle i (1/m), positive on a
     /// convex drop; zero where the normal is not reliable.
-    pub curvature: Vec<f64>,
+    curvature: Box<[f64]>,
     /// Weight of the normal in the curvature sums, in [0, 1] ([`normal_weight`]).
-    pub weight: Vec<f64>,
+    weight: Box<[f64]>,
 }
 
 impl<const D: usize> SurfaceFields<D> {
     pub fn new(n_fluid: usize) -> Self {
         Self {
-            normal: vec![Vector::<D>::zeros(); n_fluid],
-            unit_normal: vec![Vector::<D>::zeros(); n_fluid],
-            curvature: vec![0.0; n_fluid],
-            weight: vec![0.0; n_fluid],
+            normal: vec![Vector::<D>::zeros(); n_fluid].into_boxed_slice(),
+            unit_normal: vec![Vector::<D>::zeros(); n_fluid].into_boxed_slice(),
+            curvature: vec![0.0; n_fluid].into_boxed_slice(),
+            weight: vec![0.0; n_fluid].into_boxed_slice(),
         }
+    }
+    pub fn normal(&self) -> &[Vector<D>] {
+        &self.normal
+    }
+    pub fn unit_normal(&self) -> &[Vector<D>] {
+        &self.unit_normal
+    }
+    pub fn curvature(&self) -> &[f64] {
+        &self.curvature
+    }
+    pub fn weight(&self) -> &[f64] {
+        &self.weight
     }
 }
 
@@ -140,8 +154,11 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "surface_normal", "contact_angle"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::SURFACE_NORMAL, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
@@ -158,24 +175,24 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
             .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .for_each(|(i, ((n_out, u_out), w_out))| {
-                let xi = p.positions[i];
+                let xi = p.positions()[i];
                 let mut n = Vector::<D>::zeros();
                 for &j in nl.fluid_fluid.row(i) {
                     let j = j as usize;
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[j]);
                     let r2 = x_ij.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        n -= x_ij * (kernel.dw_over_r(r2.sqrt()) * p.masses[j] / p.densities[j]);
+                        n -= x_ij * (kernel.dw_over_r(r2.sqrt()) * p.masses()[j] / p.densities()[j]);
                     }
                 }
                 // -sum_w V_w grad_i W_iw points from the wall into the fluid
                 let mut wall = Vector::<D>::zeros();
                 for &w in nl.fluid_wall.row(i) {
                     let w = w as usize;
-                    let x_iw = nl.domain.displacement(&xi, &p.positions[w]);
+                    let x_iw = nl.domain.displacement(&xi, &p.positions()[w]);
                     let r2 = x_iw.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses[w] / rest);
+                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses()[w] / rest);
                     }
                 }
                 n += wall;
@@ -216,8 +233,16 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "curvature"]
     }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::SURFACE_NORMAL,
+            writes: Fields::CURVATURE,
+            adds: Fields::ACC,
+            overrides: Fields::NONE,
+        }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
@@ -242,21 +267,21 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                     *k_out = 0.0;
                     return;
                 }
-                let xi = p.positions[i];
+                let xi = p.positions()[i];
                 let (mut num, mut den) = (0.0, 0.0);
                 // the force's direction: the untwisted normals, smoothed
-                let mut smooth = normal[i] * (weight[i] * w0 * p.masses[i] / (p.densities[i] * normal[i].norm()));
+                let mut smooth = normal[i] * (weight[i] * w0 * p.masses()[i] / (p.densities()[i] * normal[i].norm()));
                 for &j in nl.fluid_fluid.row(i) {
                     let j = j as usize;
                     if weight[j] == 0.0 {
                         continue;
                     }
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[j]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[j]);
                     let r2 = x_ij.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
                         let r = r2.sqrt();
                         let (w, dw_r) = kernel.w_dw_over_r(r);
-                        let v_j = weight[j] * p.masses[j] / p.densities[j];
+                        let v_j = weight[j] * p.masses()[j] / p.densities()[j];
                         // grad_i W_ij = x_ij dW/dr / r; the tangential
                         // share of r_ij |grad_i W_ij| in the denominator
                         let cos = x_ij.dot(&ui);
@@ -271,7 +296,7 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                 let kappa = kappa_here / (1.0 + kappa_here * half_dx_per_direction);
                 *k_out = kappa;
                 let m = smooth.normalize();
-                *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities[i]);
+                *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities()[i]);
             });
         Ok(())
     }

@@ -8,11 +8,11 @@
 //!   towards the identity where M is near-singular (free surface corners,
 //!   splash tips, isolated particles).
 
-use crate::diagnostics::Counters;
-use crate::kernel::Kernel;
-use crate::neighbours::Domain;
+use crate::numerics::kernel::Kernel;
+use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Matrix, Pass};
+use crate::step::diagnostics::Counters;
+use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
 use std::sync::atomic::Ordering;
 
@@ -142,8 +142,11 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["gradient_correction"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::CORRECTION, ..Access::default() }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
@@ -157,9 +160,10 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
                     .fluid_fluid
                     .row(i)
                     .iter()
-                    .map(|&j| (p.positions[j as usize], p.masses[j as usize] / p.densities[j as usize]));
-                let wall = nl.fluid_wall.row(i).iter().map(|&w| (p.positions[w as usize], p.masses[w as usize] / rho0));
-                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions[i], fluid.chain(wall));
+                    .map(|&j| (p.positions()[j as usize], p.masses()[j as usize] / p.densities()[j as usize]));
+                let wall =
+                    nl.fluid_wall.row(i).iter().map(|&w| (p.positions()[w as usize], p.masses()[w as usize] / rho0));
+                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions()[i], fluid.chain(wall));
                 let (li, w) = guarded_inverse(&m, n);
                 *l = li;
                 (w < 1.0) as u64
@@ -185,19 +189,22 @@ impl<const D: usize> Pass<D> for ShepardPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["shepard"]
     }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE | Fields::NEIGHBOURS, ..Access::default() }
+    }
     fn due(&self, step: u64) -> bool {
         // `step` counts completed steps; run after every `every`-th
         step > 0 && step % self.every == 0
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
-        let nf = ctx.particles.n_fluid;
-        ctx.neighbours.update(&ctx.particles.positions, nf);
+        let nf = ctx.particles.n_fluid();
+        ctx.neighbours.update(ctx.particles.positions(), nf);
         let kernel = ctx.kernel;
         let eos = ctx.eos;
         let nl = &ctx.neighbours;
         let p = &mut ctx.particles;
         let w0 = kernel.w(0.0);
-        let (pos, mass, rho_all) = (&p.positions, &p.masses, &p.densities);
+        let (pos, mass, rho_all) = (&p.positions(), &p.masses(), &p.densities());
         let new_rho: Vec<f64> = (0..nf)
             .into_par_iter()
             .with_min_len(crate::MIN_PAR_LEN)
@@ -222,11 +229,12 @@ impl<const D: usize> Pass<D> for ShepardPass {
                 num / den
             })
             .collect();
-        p.densities[..nf].copy_from_slice(&new_rho);
-        p.pressures[..nf]
+        let a = p.arrays_mut();
+        a.densities[..nf].copy_from_slice(&new_rho);
+        a.pressures[..nf]
             .par_iter_mut()
             .with_min_len(crate::MIN_PAR_LEN)
-            .zip(&p.densities[..nf])
+            .zip(&a.densities[..nf])
             .for_each(|(pr, &r)| *pr = eos.pressure(r));
         Ok(())
     }
@@ -235,7 +243,7 @@ impl<const D: usize> Pass<D> for ShepardPass {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::KernelKind;
+    use crate::numerics::kernel::KernelKind;
 
     fn lattice_2d(n: i64, dx: f64, jitter: f64, seed: u64) -> Vec<Vector<2>> {
         let mut s = seed;

@@ -9,6 +9,7 @@
 //! lists: the walls never move, so their grid is built once.
 
 use crate::particles::Vector;
+use crate::step::pipeline::{Access, Fields};
 use rayon::prelude::*;
 
 /// Periodic wrapping of a rectangular domain, axis by axis.
@@ -416,6 +417,26 @@ impl<const D: usize> NeighbourLists<D> {
 
     pub fn fluid_grid(&self) -> &CellGrid<D> {
         &self.fluid_grid
+    }
+}
+
+/// Neighbour search as a pass (first in every evaluation).
+pub struct NeighbourPass;
+
+impl<const D: usize> crate::step::pipeline::Pass<D> for NeighbourPass {
+    fn name(&self) -> &'static str {
+        "neighbours"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["neighbour_search"]
+    }
+    fn access(&self) -> Access {
+        Access { reads: Fields::FLUID_STATE, writes: Fields::NEIGHBOURS, ..Access::default() }
+    }
+    fn run(&mut self, ctx: &mut crate::step::pipeline::Context<D>) -> Result<(), crate::error::SimError> {
+        let nf = ctx.particles.n_fluid();
+        ctx.neighbours.update(ctx.particles.positions(), nf);
+        Ok(())
     }
 }
 

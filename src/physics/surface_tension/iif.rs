@@ -7,9 +7,9 @@
 //! (`strengths`), so a user never hand-tunes s.
 
 use crate::error::SimError;
-use crate::kernel::KernelKind;
+use crate::numerics::kernel::KernelKind;
 use crate::particles::Vector;
-use crate::pipeline::{Context, Pass};
+use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
 /// The force law F(R).
@@ -94,7 +94,11 @@ pub fn wall_ratio_for_angle(theta_deg: f64) -> f64 {
 /// each fluid particle's virial pressure p_vir,i = sum_j x_ij . f_ij /
 /// (2 D V_i), the bulk stress the pair force carries (positive when the
 /// pairs push apart).
-pub struct IifPass;
+pub struct IifPass {
+    /// It also writes the conservative force for the energy-consistent
+    /// XSPH (only for `access`; `run` follows the field's allocation).
+    pub conservative: bool,
+}
 
 impl<const D: usize> Pass<D> for IifPass {
     fn name(&self) -> &'static str {
@@ -103,19 +107,27 @@ impl<const D: usize> Pass<D> for IifPass {
     fn effects(&self) -> Vec<&'static str> {
         vec!["surface_tension", "virial_pressure"]
     }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS,
+            writes: Fields::VIRIAL_PRESSURE | Fields::CONSERVATIVE.when(self.conservative),
+            adds: Fields::ACC,
+            overrides: Fields::NONE,
+        }
+    }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
-        let nf = ctx.particles.n_fluid;
+        let nf = ctx.particles.n_fluid();
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let inv_h = 1.0 / ctx.kernel.h;
         let (s_ff, s_fw) = (ctx.params.s_ff, ctx.params.s_fw);
         let min_r = 1e-6 * ctx.kernel.h;
         let force_on = |i: usize| {
-            let xi = p.positions[i];
+            let xi = p.positions()[i];
             let mut f = Vector::<D>::zeros();
             let mut virial = 0.0;
             for &j in nl.fluid_fluid.row(i) {
-                let x_ij = nl.domain.displacement(&xi, &p.positions[j as usize]);
+                let x_ij = nl.domain.displacement(&xi, &p.positions()[j as usize]);
                 let r = x_ij.norm();
                 if r > min_r {
                     let s = s_ff * force_law(r * inv_h);
@@ -125,7 +137,7 @@ impl<const D: usize> Pass<D> for IifPass {
             }
             if s_fw != 0.0 {
                 for &w in nl.fluid_wall.row(i) {
-                    let x_ij = nl.domain.displacement(&xi, &p.positions[w as usize]);
+                    let x_ij = nl.domain.displacement(&xi, &p.positions()[w as usize]);
                     let r = x_ij.norm();
                     if r > min_r {
                         let s = s_fw * force_law(r * inv_h);
@@ -147,8 +159,8 @@ impl<const D: usize> Pass<D> for IifPass {
                 .enumerate()
                 .for_each(|(i, (a, pv))| {
                     let (f, v) = force_on(i);
-                    *a += f / p.masses[i];
-                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
+                    *a += f / p.masses()[i];
+                    *pv = v * virial_scale * p.densities()[i] / p.masses()[i];
                 });
         } else {
             // the energy-consistent XSPH pass needs the conservative force
@@ -162,9 +174,9 @@ impl<const D: usize> Pass<D> for IifPass {
                 .enumerate()
                 .for_each(|(i, ((a, c), pv))| {
                     let (f, v) = force_on(i);
-                    *a += f / p.masses[i];
-                    *c = f + g * p.masses[i];
-                    *pv = v * virial_scale * p.densities[i] / p.masses[i];
+                    *a += f / p.masses()[i];
+                    *c = f + g * p.masses()[i];
+                    *pv = v * virial_scale * p.densities()[i] / p.masses()[i];
                 });
         }
         Ok(())
