@@ -260,7 +260,32 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let rho_w = q.rho;
             let sw = SideState { v: self.flux.wall_side_velocity(&si.v), ..q.side() };
             let g = if KGC { li * grad } else { grad };
-            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) } else { 0.0 };
+            // Where the floor lifted the wall pressure (wall particles beside
+            // and above a free surface, whose hydrostatic extrapolation is
+            // negative) the pair sees the extrapolation itself, bounded below
+            // by -p_i: the pair force P* ~ (p_i + p_w)/2 is then never
+            // attractive (what the floor is for) but also no stronger than
+            // the hydrostatic continuation of the fluid. With the floored
+            // p_w the wall particles above the surface pushed the fluid in
+            // the top corners down and inwards (still water: a shear band
+            // from each top corner, peak speed 5e-3 m/s at H/10, the closest
+            // pair 0.5 dx by t = 20 sqrt(H/g)). The density diffusion sees
+            // the extrapolation unbounded: the rest of the difference counts
+            // as static, or it pumps mass into the fluid there at a steady
+            // rate (+55 kg/m^3/s in each top-corner particle at rest).
+            let (sw, static_lift) = match ctx.wall_floor_lift.get(w - nf) {
+                Some(&lift) if lift > 0.0 => {
+                    let raw = q.p - lift;
+                    let pw = raw.max(q.p.min(-si.p));
+                    (SideState { p: pw, p_rho2: pw / (rho_w * rho_w), ..sw }, pw - raw)
+                }
+                _ => (sw, 0.0),
+            };
+            let dp_static = if prm.hydrostatic_balance {
+                0.5 * (si.rho + rho_w) * prm.gravity.dot(&x_ij) - static_lift
+            } else {
+                0.0
+            };
             let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
             let m_w = q.m;
             let pi = if av {

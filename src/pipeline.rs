@@ -133,6 +133,11 @@ pub struct Context<const D: usize> {
     /// Wall velocity seen by the no-slip viscous term, 2 v_w - v^_w;
     /// empty unless viscosity is on with no-slip walls.
     pub wall_velocity: Vec<Vector<D>>,
+    /// How far the wall pressure floor lifted each wall particle's
+    /// extrapolated pressure (Pa, >= 0), which the Riemann density diffusion
+    /// across walls takes back out (see `WallStatePass`); empty unless the
+    /// hydrostatic balance is on with walls.
+    pub wall_floor_lift: Vec<f64>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
     pub pair_stats: PairStats,

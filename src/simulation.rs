@@ -216,6 +216,7 @@ impl<const D: usize> Simulation<D> {
         let neighbours =
             NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, &particles.positions, nf);
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
+        let floor_lift = has_walls && params.hydrostatic_balance;
         let xsph_force = ph.xsph > 0.0 && s_ff > 0.0 && ph.xsph_energy_consistent;
         let rates = Rates {
             drho: vec![0.0; nf],
@@ -317,6 +318,7 @@ impl<const D: usize> Simulation<D> {
             surface: if csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
             virial_pressure: if s_ff > 0.0 { vec![0.0; nf] } else { vec![] },
             wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
+            wall_floor_lift: if floor_lift { vec![0.0; nw] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),
             last_dt: 0.0,

@@ -57,6 +57,9 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
             if do_vel {
                 ctx.wall_velocity[w as usize] = crate::particles::Vector::<D>::zeros();
             }
+            if let Some(l) = ctx.wall_floor_lift.get_mut(w as usize) {
+                *l = 0.0;
+            }
         }
         ctx.neighbours.released_walls.clear();
         let nl = &ctx.neighbours;
@@ -90,6 +93,7 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
                     p: 0.0,
                     rho: eos.rest_density,
                     v: crate::particles::Vector::<D>::zeros(),
+                    lift: 0.0,
                     clamped: false,
                 };
             }
@@ -104,11 +108,17 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
             // peer case's leak). With IIF the rest state is under tension
             // (see `pressure_floor`); adhesion itself is the fluid-wall
             // IIF's job (s_fw).
-            let pw = ((sp + g.dot(&srx)) / sw).max(floor);
+            // `lift` is what the floor added: the fluid-rates pass takes it
+            // back out pair by pair (bounded so that no pair pulls, and
+            // entirely for the density diffusion), because above a free
+            // surface the floored pressure is not the hydrostatic
+            // continuation of the fluid (see `FluidRatesPass::particle`).
+            let raw = (sp + g.dot(&srx)) / sw;
+            let pw = raw.max(floor);
             let (rw, clamped) = eos.density(pw);
             let pw = if clamped { eos.pressure(rw) } else { pw };
             // 2 v_w - v^_w with v_w = 0
-            WallState { p: pw, rho: rw, v: -sv / sw, clamped }
+            WallState { p: pw, rho: rw, v: -sv / sw, lift: pw - raw, clamped }
         };
         let mut states = std::mem::take(&mut self.states);
         (0..active.len()).into_par_iter().with_min_len(crate::MIN_PAR_LEN).map(state).collect_into_vec(&mut states);
@@ -120,6 +130,9 @@ impl<const D: usize> Pass<D> for WallStatePass<D> {
             (p.pressures[k], p.densities[k]) = (st.p, st.rho);
             if do_vel {
                 ctx.wall_velocity[w as usize] = st.v;
+            }
+            if let Some(l) = ctx.wall_floor_lift.get_mut(w as usize) {
+                *l = st.lift;
             }
             clamps += st.clamped as u64;
         }
@@ -136,6 +149,8 @@ pub struct WallState<const D: usize> {
     rho: f64,
     /// Velocity seen by the no-slip viscous term, 2 v_w - v^_w.
     v: crate::particles::Vector<D>,
+    /// p minus the unfloored extrapolation (>= 0 unless the EOS clamped).
+    lift: f64,
     /// The inverse EOS clamped the density.
     clamped: bool,
 }
