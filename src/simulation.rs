@@ -216,7 +216,11 @@ impl<const D: usize> Simulation<D> {
         let neighbours =
             NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, &particles.positions, nf);
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
-        let floor_lift = has_walls && params.hydrostatic_balance;
+        // what the wall floor lifts is taken back out where it is the
+        // hydrostatic head above a free surface; with a pairwise surface
+        // tension the floor is the relaxed drop's rest state (see
+        // `WallStatePass::pressure_floor`) and stays the wall's state
+        let floor_lift = has_walls && params.hydrostatic_balance && s_ff == 0.0;
         let xsph_force = ph.xsph > 0.0 && s_ff > 0.0 && ph.xsph_energy_consistent;
         let rates = Rates {
             drho: vec![0.0; nf],

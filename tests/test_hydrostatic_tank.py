@@ -92,6 +92,32 @@ def test_still_water_keeps_its_particles_apart(settled_2d):
     assert closest >= 0.4 and not pair_warnings, f"closest pair {closest:.3f} dx; {pair_warnings[:1]}"
 
 
+@pytest.mark.parametrize("formulation", ["riemann", "classic"])
+def test_top_corners_stay_still(formulation):
+    """The wall particles beside and above the free surface extrapolate to a
+    negative pressure, which the wall floor lifts to p(rho0). Seen as such,
+    they pushed the fluid in the top corners down and inwards and (Riemann)
+    their density diffusion pumped mass into it: a shear band ran from each
+    top corner into the tank (H/10 at t = 5 sqrt(H/g): peak speed 4.5e-3 m/s
+    Riemann, closest pair 0.79 dx; 6.5e-4 m/s classic, L2 1.18%). With the
+    floor's lift taken back out pair by pair: 5.0e-4 m/s, 0.96 dx; classic
+    2.7e-4 m/s, L2 0.48% (measured 2026-12-17)."""
+    depth, dx = 0.1, 0.01
+    sim = dropsph.Simulation(scenes.hydrostatic_tank(dx=dx, formulation=formulation))
+    # at rest on the lattice only the top corners had a density rate:
+    # 55 kg/m^3/s per particle after the first step (4.9 without)
+    sim.step(1)
+    drho = np.asarray(sim._engine.cached_rates()[1])
+    assert np.max(np.abs(drho)) < 20.0, f"max |drho/dt| {np.max(np.abs(drho)):.3g} kg/m^3/s"
+    sim.run(5 * math.sqrt(depth / G))
+    err = analysis.hydrostatic_error(sim)
+    closest = sim.diagnostics()["min_pair_distance_dx"]
+    report = f"metrics {err}, closest pair {closest:.3f} dx"
+    assert err["max_speed"] < 1.5e-3, report
+    assert closest > 0.9, report
+    assert err["l2"] < 0.006, report
+
+
 @pytest.mark.slow
 def test_hydrostatic_tank_2d_spec_resolution():
     """docs/theory.md §11.1 in full: dx = H/40 (3200 fluid particles), t = 20 sqrt(H/g)."""
