@@ -26,8 +26,8 @@ def test_study_writes_table_and_plot(tmp_path):
 
 
 @pytest.mark.xfail(strict=True, reason="known (docs/validation.md, open): the Riemann hydrostatic L2 error at t = 5 sqrt(H/g) "
-                   "rises with resolution, 0.189%, 0.321%, 0.352% at H/10, H/15, H/20 (measured 2026-12-16; a pressure "
-                   "deficit growing with the step count); classic WCSPH converges (1.2% -> 0.53%)")
+                   "rises with resolution, 0.34% and 0.39% at H/10 and H/20 (measured 2026-12-17; an interior "
+                   "deficit that grows with c0); classic WCSPH converges (0.48% -> 0.39%)")
 def test_hydrostatic_error_falls_with_resolution():
     coarse = accuracy.run_one("hydrostatic", "riemann", 0, 1)
     fine = accuracy.run_one("hydrostatic", "riemann", 2, 1)

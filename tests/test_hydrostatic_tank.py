@@ -82,10 +82,10 @@ def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure(settled_2d):
 
 @pytest.mark.xfail(strict=True, reason=(
     "known (docs/validation.md, open): in the H/20 tank of the test above the particles of still water pair up "
-    "slowly: the closest pair, in the bulk 4-9 dx above the floor, passes below the guard's 0.4 dx warning at step "
-    "14924 (t = 17 sqrt(H/g)) and reaches 0.336 dx at t = 20 sqrt(H/g) (2737 warned steps; measured 2026-12-16). "
-    "Particle shifting A = 2 keeps it at 0.483 dx but raises the L2 error from 0.77% to 1.28% and the noise from "
-    "0.20% to 0.69%, so it is not the fix; it goes with the slow density drift of the open hydrostatic item"))
+    "slowly (Riemann on the square lattice): the closest pair passes below the guard's 0.4 dx warning at step "
+    "15526 and reaches 0.344 dx at t = 20 sqrt(H/g) (measured 2026-12-17, with the top corners fixed). "
+    "Particle shifting A = 2 kept it at 0.483 dx but raised the L2 error from 0.77% to 1.28% and the noise from "
+    "0.20% to 0.69% (measured 2026-12-16), so it is not the fix"))
 def test_still_water_keeps_its_particles_apart(settled_2d):
     sim, _, _, pair_warnings = settled_2d
     closest = sim.diagnostics()["min_pair_distance_dx"]
@@ -116,6 +116,33 @@ def test_top_corners_stay_still(formulation):
     assert err["max_speed"] < 1.5e-3, report
     assert closest > 0.9, report
     assert err["l2"] < 0.006, report
+
+
+_LATTICE_INSTABILITY = pytest.mark.xfail(strict=True, reason=(
+    "known (docs/validation.md, open): still water is slowly unstable on the square lattice; counter-moving "
+    "diagonal neighbours appear (Riemann after t = 5-10 sqrt(H/g) at every resolution, classic after t = 15 at "
+    "H/40) and the mean density rises, so the L2 error at t = 20 sqrt(H/g) is 0.60, 0.69, 0.80% (Riemann) and "
+    "0.63, 0.47, 0.93% (classic) at H/10, H/20, H/40 (measured 2026-12-17)"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("config", [
+    pytest.param(dict(formulation="riemann"), id="riemann", marks=_LATTICE_INSTABILITY),
+    pytest.param(dict(formulation="classic"), id="classic", marks=_LATTICE_INSTABILITY),
+    pytest.param(dict(formulation="riemann", gradient_correction=True), id="riemann-kgc", marks=_LATTICE_INSTABILITY),
+])
+def test_hydrostatic_error_at_full_length_falls_with_resolution(config):
+    """The L2 pressure error at the spec's t = 20 sqrt(H/g) falls from H/10 to
+    H/20 to H/40 (the H/40 run is some minutes on one core)."""
+    depth = 0.1
+    errors = []
+    for n in (10, 20, 40):
+        sim = dropsph.Simulation(scenes.hydrostatic_tank(dx=depth / n, **config))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", dropsph.StabilityWarning)
+            sim.run(20 * math.sqrt(depth / G))
+        errors.append(analysis.hydrostatic_error(sim)["l2"])
+    assert errors[0] > errors[1] > errors[2], errors
 
 
 @pytest.mark.slow
