@@ -129,7 +129,8 @@ _LATTICE_INSTABILITY = pytest.mark.xfail(strict=True, reason=(
 @pytest.mark.parametrize("config", [
     pytest.param(dict(formulation="riemann"), id="riemann", marks=_LATTICE_INSTABILITY),
     pytest.param(dict(formulation="classic"), id="classic", marks=_LATTICE_INSTABILITY),
-    pytest.param(dict(formulation="riemann", gradient_correction=True), id="riemann-kgc", marks=_LATTICE_INSTABILITY),
+    # 0.63, 0.40, 0.35% (measured 2026-12-17): it pairs too (0.37 dx at H/40) but its error stays below
+    pytest.param(dict(formulation="riemann", gradient_correction=True), id="riemann-kgc"),
 ])
 def test_hydrostatic_error_at_full_length_falls_with_resolution(config):
     """The L2 pressure error at the spec's t = 20 sqrt(H/g) falls from H/10 to
