@@ -268,8 +268,8 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             // the hydrostatic continuation of the fluid. With the floored
             // p_w the wall particles above the surface pushed the fluid in
             // the top corners down and inwards (still water: a shear band
-            // from each top corner, peak speed 5e-3 m/s at H/10, the closest
-            // pair 0.5 dx by t = 20 sqrt(H/g)). The density diffusion sees
+            // from each top corner, peak speed 4.5e-3 m/s at H/10 and the
+            // closest pair 0.79 dx by t = 5 sqrt(H/g)). The density diffusion sees
             // the extrapolation unbounded: the rest of the difference counts
             // as static, or it pumps mass into the fluid there at a steady
             // rate (+55 kg/m^3/s in each top-corner particle at rest).

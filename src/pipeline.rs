@@ -134,9 +134,10 @@ pub struct Context<const D: usize> {
     /// empty unless viscosity is on with no-slip walls.
     pub wall_velocity: Vec<Vector<D>>,
     /// How far the wall pressure floor lifted each wall particle's
-    /// extrapolated pressure (Pa, >= 0), which the Riemann density diffusion
-    /// across walls takes back out (see `WallStatePass`); empty unless the
-    /// hydrostatic balance is on with walls and without a pairwise surface tension.
+    /// extrapolated pressure (Pa, >= 0), which the fluid-wall pairs take
+    /// back out (see `FluidRatesPass::particle`); empty unless the
+    /// hydrostatic balance is on with walls and without a pairwise surface
+    /// tension.
     pub wall_floor_lift: Vec<f64>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
