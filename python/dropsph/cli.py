@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, NoReturn, Optional, Sequence
 
@@ -149,11 +148,10 @@ def check_writable_dir(path: str, option: str = "--out") -> None:
     CommandError
         If the folder cannot be created or written to.
     """
+    from .io import ensure_writable_dir
+
     try:
-        os.makedirs(path, exist_ok=True)
-        # a real file, not os.access: as root, access() says yes to read-only mounts
-        with tempfile.TemporaryFile(dir=path):
-            pass
+        ensure_writable_dir(path)
     except OSError as exc:
         raise CommandError(f"{option} {path}: not a writable folder ({exc.strerror or exc})") from None
 

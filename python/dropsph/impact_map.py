@@ -239,7 +239,9 @@ def impact_map(
     from .sweep import map_cases
 
     if out is not None:
-        _check_writable(out)
+        from .io import ensure_writable_dir
+
+        ensure_writable_dir(out)
     cases = [dict(we=w, liquid=lq, contact_angle=a, dim=d, resolution=r, t_end_star=t_end_star, **case_options)
              for d in dims for r in resolutions for lq in liquids for a in contact_angles for w in we]
     rows = map_cases(_map_row, [dict(c, _index=i) for i, c in enumerate(cases)], client=client,
@@ -261,12 +263,6 @@ def _map_row(case: Dict[str, Any]) -> Dict[str, Any]:
     row = impact_case(**options)
     row["_index"] = index
     return row
-
-
-def _check_writable(folder: str) -> None:
-    os.makedirs(folder, exist_ok=True)
-    if not os.access(folder, os.W_OK):
-        raise PermissionError(f"out: cannot write to {folder!r}")
 
 
 def correlations(frame: Any) -> Any:

@@ -291,3 +291,23 @@ class VTKSeries:
 
     def __repr__(self) -> str:
         return f"VTKSeries({self.pvd_path!r}, frames={len(self.frames)})"
+
+
+def ensure_writable_dir(path: str) -> None:
+    """Create the folder ``path`` if needed and check that a file can be
+    written in it, so that a study fails before its simulations, not after.
+
+    Parameters
+    ----------
+    path : str
+        The output folder.
+
+    Raises
+    ------
+    OSError
+        If the folder cannot be created or written to.
+    """
+    os.makedirs(path, exist_ok=True)
+    # a real file, not os.access: as root, access() says yes to read-only mounts
+    with tempfile.TemporaryFile(dir=path):
+        pass
