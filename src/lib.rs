@@ -15,6 +15,7 @@
 //! - [`numerics`] kernels, neighbour search, kernel-sum corrections
 //! - [`step`] the pass pipeline, integrators, time step, the stepping loop
 //!   with its guards and roll-back, checkpoints, diagnostics
+//! - [`observe`] probes and time series sampled on the core's clocks
 //! - [`scene`] scene description and validation
 //! - [`options`] the physics options: names, kinds, defaults, docs
 //! - [`particles`] the particle arrays
@@ -40,6 +41,7 @@ pub const MIN_PAR_LEN_CHEAP: usize = 4096;
 
 pub mod error;
 pub mod numerics;
+pub mod observe;
 pub mod options;
 pub mod particles;
 pub mod physics;

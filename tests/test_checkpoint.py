@@ -55,10 +55,10 @@ def test_truncated_corrupt_and_foreign_files_raise(tmp_path):
 
 
 def test_version_mismatch_raises(tmp_path, monkeypatch):
-    from dropsph import simulation
+    from dropsph import checkpoint
 
     sim = dropsph.Simulation(_scene())
-    monkeypatch.setattr(simulation, "CHECKPOINT_VERSION", 999)
+    monkeypatch.setattr(checkpoint, "CHECKPOINT_VERSION", 999)
     sim.save(tmp_path / "future")
     monkeypatch.undo()
     with pytest.raises(dropsph.CheckpointError, match="version"):

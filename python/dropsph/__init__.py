@@ -10,7 +10,8 @@ Quick start::
 
 from ._core import DivergenceError, SceneError, StabilityError, __version__, get_num_threads, set_num_threads
 from .scene import Physics, Scene
-from .simulation import CalibrationWarning, CheckpointError, Simulation, StabilityWarning
+from .checkpoint import CheckpointError
+from .simulation import CalibrationWarning, Simulation, StabilityWarning
 from . import scenes  # noqa: E402
 from . import analysis  # noqa: E402
 from . import io  # noqa: E402

@@ -200,8 +200,9 @@ class Engine:
         n : int
             Number of steps.
         """
-    def run_until(self, t_end: float, max_steps: int = ...) -> int:
-        """Step until time >= t_end or max_steps steps.
+    def run_until(self, t_end: float, max_steps: int = ..., land: bool = True, until: Optional[float] = None) -> int:
+        """Step until time >= t_end or max_steps steps; the recorders sample
+        after every step.
 
         Parameters
         ----------
@@ -209,6 +210,11 @@ class Engine:
             Target time in s.
         max_steps : int
             At most this many steps in this call.
+        land : bool
+            Shorten the last step to end on t_end; else stop at the first
+            step on or after it, with the step sizes unchanged.
+        until : float, optional
+            No step passes this time (default t_end with ``land``).
 
         Returns
         -------
@@ -295,6 +301,75 @@ class Engine:
             True (the default): the active wall set; False: every wall
             particle, the reference computation the tests compare it with.
         """
+    def add_recorder(self, name: str, start: float, interval: float, until: Optional[float] = None) -> None:
+        """A clock ticking at start + k interval (s) up to ``until``.
+
+        Parameters
+        ----------
+        name : str
+            Recorder label.
+        start, interval : float
+            First tick and spacing of the ticks, in s.
+        until : float, optional
+            Last tick in s.
+        """
+    def observe(
+        self,
+        recorder: str,
+        name: str,
+        measure: str,
+        *,
+        point: Optional[Sequence[float]] = None,
+        quantity: str = "pressure",
+        particles: str = "fluid",
+        min_support: float = 0.25,
+        id: Optional[int] = None,
+        wall_surface: float = 0.0,
+        band: float = 1.5,
+        max_gap: float = 2.0,
+        centre: float = 0.0,
+        dx: Optional[float] = None,
+        diameter: Optional[float] = None,
+    ) -> None:
+        """Add a measure to a recorder; sampled from its next due tick (which can be now).
+
+        Parameters
+        ----------
+        recorder, name : str
+            The recorder and the new series' label.
+        measure : str
+            "point", "particle", "spread", "lowest" or "finite".
+        point, quantity, particles, min_support, id, wall_surface, band, max_gap, centre, dx, diameter
+            The measure's options (see :meth:`dropsph.Simulation.observe`).
+        """
+    def sample_due(self) -> None:
+        """Sample the recorders that are due now, without stepping."""
+    def recorders(self) -> List[str]:
+        """Names of the recorders, in the order they were added."""
+    def recorded(
+        self, recorder: str
+    ) -> Tuple[Tuple[float, float, Optional[float], int], List[Tuple[str, npt.NDArray[np.float64], npt.NDArray[np.float64]]]]:
+        """(start, interval, until, next tick) and [(name, times, values)].
+
+        Parameters
+        ----------
+        recorder : str
+            The recorder's name.
+        """
+    def restore_recorded(self, recorder: str, next: int, series: List[Tuple[str, List[float], List[float]]]) -> None:
+        """Put back a recorder's next tick and series.
+
+        Parameters
+        ----------
+        recorder : str
+            The recorder's name.
+        next : int
+            Its next tick.
+        series : list of (str, list of float, list of float)
+            Name, times and values of each measure.
+        """
+    def observer_timing(self) -> Tuple[float, int]:
+        """(seconds, samples) spent in the recorders."""
     def timings(self) -> Dict[str, Tuple[float, int]]:
         """``{pass_name: (seconds, calls)}`` accumulated since construction."""
     def reset_timings(self) -> None:

@@ -26,7 +26,7 @@ import numpy as np
 from . import analysis, scenes
 from .scene import Physics
 from ._core import DivergenceError, StabilityError
-from .simulation import Simulation, StabilityWarning
+from .simulation import CalibrationWarning, Simulation, StabilityWarning
 
 #: Default particle spacings across the diameter of the main job: the two
 #: default cases (We 483 and 760, 2D, to t* = 5) take about 1.5 min on 2
@@ -282,10 +282,13 @@ def _point(dim: int, height: float) -> np.ndarray:
 
 
 class _Recorder:
-    """Samples one running impact: the Lagrangian monitor P1L, the spread
-    factor, the lowest fluid height and snapshots, on the clocks of
-    :func:`run_impact`; and folds the core's per-step stability warnings
-    into one count per kind."""
+    """The samples of one running impact, taken by the core on two clocks:
+    the monitors (P1-P3, the Lagrangian P1L, D*, the lowest fluid height and
+    a finiteness check) every ``probe_dt`` from the start, and the spread
+    factor in three contact bands every ``sample_dt_star`` from contact to
+    the end. Snapshots are taken here, at the few t* the caller stops at.
+    It also folds the core's per-step stability warnings into one count per
+    kind."""
 
     def __init__(self, sim: Simulation, probe_dt: float, sample_dt_star: float, t_end_star: float,
                  snapshots: Sequence[float]) -> None:
@@ -295,113 +298,73 @@ class _Recorder:
         self.ys = meta.get("wall_surface", 0.0)
         self.t_imp = meta["impact_time"]
         self.T = meta["time_scale"]
-        self.t_end_star = t_end_star
-        self.sample_dt_star = sample_dt_star
-        self.probe_dt = probe_dt
         self.snap_wanted = list(snapshots)
         fluid = sim.fluid()
         x0 = np.asarray(sim.positions)[fluid]
         centre = np.asarray(meta.get("centre", x0.mean(axis=0)), dtype=float)
-        self.lagrangian_id = int(np.asarray(sim.ids)[fluid][np.argmin(np.linalg.norm(x0 - centre, axis=1))])
+        lagrangian_id = int(np.asarray(sim.ids)[fluid][np.argmin(np.linalg.norm(x0 - centre, axis=1))])
         self.wall_positions = np.array(np.asarray(sim.positions)[~fluid])
-        # the probe clock mirrors Simulation.add_probe's: the first step on
-        # or after each multiple of probe_dt from the time it was added
-        self.next_probe = sim.time
-        self.p1l: List[float] = []
-        self.probe_spread: List[float] = []
-        self.t_star: List[float] = []
-        self.spread: Dict[float, List[float]] = {b: [] for b in BANDS}
+        dim, radius, diameter = sim.dim, meta["radius"], meta["diameter"]
+        spread = dict(dx=self.dx, diameter=diameter, wall_surface=self.ys)
+        # the monitors of docs/theory.md §10.3
+        sim.add_recorder("monitor", probe_dt)
+        sim.observe("monitor", "p1", "point", point=_point(dim, self.ys + radius), particles="fluid")
+        sim.observe("monitor", "p2", "point", point=_point(dim, self.ys + 0.5 * self.dx), particles="all")
+        sim.observe("monitor", "p3", "point", point=_point(dim, self.ys - 0.5 * self.dx), particles="wall")
+        sim.observe("monitor", "p1L", "particle", id=lagrangian_id, quantity="pressure")
+        sim.observe("monitor", "d_star", "spread", **spread)
+        sim.observe("monitor", "lowest", "lowest", wall_surface=self.ys, dx=self.dx)
+        sim.observe("monitor", "finite", "finite")
+        sim.add_recorder("spread", sample_dt_star * self.T, start=self.t_imp, until=self.t_imp + t_end_star * self.T)
+        for b in BANDS:
+            sim.observe("spread", f"band_{b:g}", "spread", band=b, **spread)
         self.snapshots: List[Dict[str, Any]] = []
-        self.k_spread = 0
-        self.min_h = math.inf
-        self.penetration = 0
-        self.nonfinite = 0
         self.stability: Dict[str, Dict[str, Any]] = {}
-        self.other_warnings: List[warnings.WarningMessage] = []
 
     def t_star_now(self) -> float:
         return (self.sim.time - self.t_imp) / self.T
 
-    def _fluid(self) -> Any:
-        fl = self.sim.fluid()
-        return np.asarray(self.sim.positions)[fl], fl
-
-    def after_step(self) -> None:
-        """Call at the start and after every step."""
-        sim = self.sim
-        if sim.time + 1e-15 >= self.next_probe:
-            self._sample_probe()
-            while self.next_probe <= sim.time + 1e-15:
-                self.next_probe += self.probe_dt
+    def take_snapshots(self) -> None:
         ts = self.t_star_now()
-        while (ts >= self.k_spread * self.sample_dt_star - 1e-12
-               and self.k_spread * self.sample_dt_star <= self.t_end_star + 1e-9):
-            x, _ = self._fluid()
-            self.t_star.append(ts)
-            for b in BANDS:
-                self.spread[b].append(analysis.spread_factor(sim, positions=x, band=b))
-            self.k_spread += 1
         while self.snap_wanted and ts >= self.snap_wanted[0] - 1e-12:
             self.snap_wanted.pop(0)
-            x, fl = self._fluid()
-            self.snapshots.append(dict(t_star=ts, positions=np.array(x),
-                                       pressures=np.array(np.asarray(sim.pressures)[fl])))
+            fl = self.sim.fluid()
+            self.snapshots.append(dict(t_star=ts, positions=np.array(np.asarray(self.sim.positions)[fl]),
+                                       pressures=np.array(np.asarray(self.sim.pressures)[fl])))
 
-    def _sample_probe(self) -> None:
-        sim = self.sim
-        x, _ = self._fluid()
-        idx = np.flatnonzero(np.asarray(sim.ids) == self.lagrangian_id)
-        self.p1l.append(float(np.asarray(sim.pressures)[idx[0]]) if len(idx) else math.nan)
-        self.probe_spread.append(analysis.spread_factor(sim, positions=x))
-        h_min = float((x[:, -1].min() - self.ys) / self.dx)
-        self.min_h = min(self.min_h, h_min)
-        if h_min < -0.5:  # docs/theory.md §12: fluid below y_s - 0.5 dx
-            self.penetration += 1
-        if not np.all(np.isfinite(x)):
-            self.nonfinite += 1
-
-    def take_warnings(self, caught: List[warnings.WarningMessage]) -> None:
-        for w in caught:
-            if issubclass(w.category, StabilityWarning):
-                msg = str(w.message)
-                kind = re.sub(r"\d+(\.\d+)?", "#", msg.split(": ", 1)[-1])
-                entry = self.stability.setdefault(kind, dict(count=0, first=msg, worst=msg, worst_value=None))
-                entry["count"] += 1
-                # the first warning says when the hazard began, the worst
-                # how far it went (the closest pair, the largest compression)
-                value = _hazard_value(msg)
-                if value is not None and (entry["worst_value"] is None or value > entry["worst_value"]):
-                    entry["worst"], entry["worst_value"] = msg, value
-            else:
-                self.other_warnings.append(w)
-        caught.clear()
+    def take_warnings(self, raw: Sequence[Any]) -> None:
+        """Fold the core's warnings, one per step and hazard, by kind."""
+        for hazard, step, message in raw:
+            if hazard == "calibration":
+                warnings.warn(message, CalibrationWarning, stacklevel=4)
+                continue
+            msg = f"step {step}: {message}"
+            kind = re.sub(r"\d+(\.\d+)?", "#", message)
+            entry = self.stability.setdefault(kind, dict(count=0, first=msg, worst=msg, worst_value=None))
+            entry["count"] += 1
+            # the first warning says when the hazard began, the worst
+            # how far it went (the closest pair, the largest compression)
+            value = _hazard_value(msg)
+            if value is not None and (entry["worst_value"] is None or value > entry["worst_value"]):
+                entry["worst"], entry["worst_value"] = msg, value
 
     def emit_warnings(self, we: float) -> None:
-        for w in self.other_warnings:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
         for entry in self.stability.values():
             worst = f"; worst: {entry['worst']}" if entry["worst"] != entry["first"] else ""
             warnings.warn(f"We {we:g}: {entry['count']} step(s) with: {entry['first']}{worst}", StabilityWarning,
                           stacklevel=3)
 
-    def probe_series(self) -> Any:
-        """(times, {p1, p2, p3, p1L}, D*) on the common monitor clock."""
-        probes = self.sim.probes()
-        pt = np.asarray(probes["p1"][0], dtype=float)
-        n = min(len(pt), len(self.p1l))
-        pt = pt[:n]
-        out = {}
-        for k in PROBES:
-            # aligned by time: Simulation.add_probe gives only the first
-            # probe a sample at the moment it was added
-            tk, vk = (np.asarray(a, dtype=float) for a in probes[k])
-            col = np.full(n, math.nan)
-            idx = np.searchsorted(pt, tk)
-            ok = (idx < n) & (np.abs(pt[np.minimum(idx, n - 1)] - tk) <= 1e-15 + 1e-12 * np.abs(tk))
-            col[idx[ok]] = vk[ok]
-            out[k] = col
-        out["p1L"] = np.asarray(self.p1l[:n], dtype=float)
-        return pt, out, np.asarray(self.probe_spread[:n], dtype=float)
+    def spread_series(self) -> Any:
+        """(t*, {band: D*}) from contact to the end."""
+        rec = self.sim.recorded("spread")
+        t = rec[f"band_{BANDS[0]:g}"][0]
+        return (t - self.t_imp) / self.T, {b: rec[f"band_{b:g}"][1] for b in BANDS}
+
+    def monitor_series(self) -> Any:
+        """(times, {p1, p2, p3, p1L}, D*, lowest height in dx, finite flags) on the monitor clock."""
+        rec = self.sim.recorded("monitor")
+        return (rec["p1"][0], {k: rec[k][1] for k in (*PROBES, "p1L")}, rec["d_star"][1], rec["lowest"][1],
+                rec["finite"][1])
 
 
 def run_impact(
@@ -490,13 +453,7 @@ def run_impact(
     setup_time = time.perf_counter() - t_setup
     meta = scene.meta
     dx = scene.dx
-    ys = meta.get("wall_surface", 0.0)
     t_end = meta["impact_time"] + t_end_star * meta["time_scale"]
-
-    # the monitors of docs/theory.md §10.3
-    sim.add_probe("p1", _point(dim, ys + meta["radius"]), particles="fluid", interval=probe_dt)
-    sim.add_probe("p2", _point(dim, ys + 0.5 * dx), particles="all", interval=probe_dt)
-    sim.add_probe("p3", _point(dim, ys - 0.5 * dx), particles="wall", interval=probe_dt)
 
     snaps = sorted(t for t in (DEFAULT_SNAPSHOTS if snapshot_t_star is None else snapshot_t_star)
                    if 0 <= t <= t_end_star + 1e-9)
@@ -531,32 +488,41 @@ def run_impact(
     error: Optional[str] = None
     steps0 = sim.steps
     t_run = time.perf_counter()
+
+    def next_stop() -> float:
+        # the core samples on its own clocks; it returns only for what
+        # Python writes: a snapshot, a ParaView frame, the progress bar
+        stops = [t_end_star]
+        if rec.snap_wanted:
+            stops.append(rec.snap_wanted[0])
+        if series is not None and next_frame <= t_end_star + 1e-9:
+            stops.append(next_frame)
+        if bar is not None:
+            stops.append(shown + 0.05)
+        return rec.t_imp + min(stops) * rec.T
+
     try:
-        # stepping one step at a time, the core's warnings would repeat every
-        # step: the recorder counts them and they are emitted once per kind
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", StabilityWarning)
+        rec.take_snapshots()
+        while sim.time < t_end:
             try:
-                rec.after_step()
-                while sim.time < t_end:
-                    try:
-                        sim.step(1)
-                    except (StabilityError, DivergenceError) as exc:
-                        if on_error == "raise":
-                            raise
-                        error = f"{type(exc).__name__} at t* = {rec.t_star_now():.3f}: {exc}"
-                        break
-                    rec.after_step()
-                    frame()
-                    if len(caught) > 100:
-                        rec.take_warnings(caught)
-                    if bar is not None:
-                        ts = min(max(rec.t_star_now(), 0.0), t_end_star)
-                        if ts - shown >= 0.01:
-                            bar.update(ts - shown)
-                            shown = ts
+                # the first step on or after each stop: the step sizes are
+                # those of an uninterrupted run
+                if sim._engine.run_until(min(next_stop(), t_end), land=False) == 0:
+                    sim._engine.step(1)  # a stop within rounding of now
+            except (StabilityError, DivergenceError) as exc:
+                if on_error == "raise":
+                    raise
+                error = f"{type(exc).__name__} at t* = {rec.t_star_now():.3f}: {exc}"
+                break
             finally:
-                rec.take_warnings(caught)
+                rec.take_warnings(sim._engine.take_warnings())
+            rec.take_snapshots()
+            frame()
+            if bar is not None:
+                ts = min(max(rec.t_star_now(), 0.0), t_end_star)
+                if ts - shown >= 0.01:
+                    bar.update(ts - shown)
+                    shown = ts
     finally:
         if bar is not None:
             bar.update(max(0.0, t_end_star - shown))
@@ -564,18 +530,21 @@ def run_impact(
         rec.emit_warnings(we)
     run_time = time.perf_counter() - t_run
 
-    pt, pressures, probe_spread = rec.probe_series()
+    pt, pressures, probe_spread, lowest, finite = rec.monitor_series()
+    t_star, spread = rec.spread_series()
     result = ImpactResult(
         we=float(we), dim=dim, resolution=int(resolution), dx=dx, diameter=meta["diameter"], speed=meta["speed"],
         time_scale=meta["time_scale"], impact_time=meta["impact_time"], sound_speed=sim.sound_speed,
         rest_density=scene.rest_density, p_ref=float(meta.get("p_ref", 0.0)), n_fluid=sim.n_fluid,
         n_wall=sim.n_particles - sim.n_fluid, t_end_star=float(t_end_star),
         reynolds=float(meta.get("reynolds", math.nan)),
-        t_star=np.asarray(rec.t_star), spread={b: np.asarray(v) for b, v in rec.spread.items()},
+        t_star=t_star, spread=spread,
         probe_time=pt, pressures=pressures, probe_spread=probe_spread,
         snapshots=rec.snapshots, wall_positions=rec.wall_positions,
         steps=sim.steps - steps0, run_time=run_time, setup_time=setup_time,
-        min_height_dx=rec.min_h, penetration_samples=rec.penetration, nonfinite_samples=rec.nonfinite,
+        min_height_dx=float(np.min(lowest, initial=math.inf, where=np.isfinite(lowest))),
+        # docs/theory.md §12: penetration is fluid below y_s - 0.5 dx
+        penetration_samples=int(np.sum(lowest < -0.5)), nonfinite_samples=int(np.sum(finite == 0)),
         diagnostics=sim.diagnostics(), warnings=rec.stability, timings=sim.timings(),
         physics=scene.physics.to_dict(), physics_overrides=applied, error=error,
     )

@@ -2,23 +2,16 @@
 
 from __future__ import annotations
 
-import io
-import json
 import math
 import os
-import tempfile
-import time as _time
 import warnings
-import zipfile
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from . import _core
-from .scene import Physics, Scene
-
-CHECKPOINT_FORMAT = "dropsph-checkpoint"
-CHECKPOINT_VERSION = 1
+from .checkpoint import CheckpointError
+from .scene import Scene
 
 
 class StabilityWarning(UserWarning):
@@ -29,10 +22,6 @@ class StabilityWarning(UserWarning):
 class CalibrationWarning(UserWarning):
     """A pairwise surface-tension model has no measured calibration for the
     scene's (kernel, dimension, h/dx) and uses its mean-field strength."""
-
-
-class CheckpointError(ValueError):
-    """A checkpoint file is missing, corrupt, truncated or of another version."""
 
 
 def _time_bar(total: float, desc: str, clock: str) -> Any:
@@ -92,11 +81,8 @@ class Simulation:
         self.scene = scene
         self._engine = _core.Engine(**scene.engine_arguments())
         self._emit_warnings()
-        self._probes: Dict[str, Dict[str, Any]] = {}
-        self._probe_interval: Optional[float] = None
-        self._next_sample = 0.0
-        self._probe_seconds = 0.0
-        self._probe_calls = 0
+        # what each recorder measures, as given, for checkpoints
+        self._recorders: Dict[str, Dict[str, Any]] = {}
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1) -> None:
@@ -116,12 +102,7 @@ class Simulation:
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
             raise TypeError(f"n: must be a non-negative int, got {n!r}")
         try:
-            if not self._probes:
-                self._engine.step(int(n))
-                return
-            for _ in range(int(n)):
-                self._engine.step(1)
-                self._maybe_sample()
+            self._engine.step(int(n))
         finally:
             self._emit_warnings()
 
@@ -167,19 +148,19 @@ class Simulation:
             bar = _time_bar(max(t_end - self.time, 0.0) / scale, self.scene.name, clock())
         taken = 0
         try:
+            # without a bar the core runs to t_end in one call; with one it
+            # returns every 1% of the span, on the first step past it, so
+            # that the bar does not change the step sizes
+            tick = (t_end - self.time) / 100
             while self.time < t_end * (1 - 1e-12) and taken < limit:
-                target = t_end
-                if self._probes and self._probe_interval is not None:
-                    target = min(t_end, self._next_sample)
                 t0 = self.time
-                n = self._engine.run_until(float(target), min(limit - taken, 1 << 62))
+                target = t_end if bar is None else min(t_end, t0 + tick)
+                n = self._engine.run_until(float(target), min(limit - taken, 1 << 62), until=float(t_end))
                 taken += n
-                if self._probes:
-                    self._maybe_sample()
                 if bar is not None:
                     bar.clock = clock()
                     bar.update((self.time - t0) / scale)
-                if n == 0 and self.time < target * (1 - 1e-12):
+                if n == 0:
                     break
         finally:
             if bar is not None:
@@ -291,18 +272,18 @@ class Simulation:
 
     def timings(self) -> Dict[str, Tuple[float, int]]:  # noqa: F811 - documented above
         """``{pass_name: (seconds, calls)}`` accumulated since construction
-        (rate passes, post-step passes, integrator stages, and ``probes``
-        when probes are recorded)."""
+        (rate passes, post-step passes, integrator stages, and
+        ``observers``, the recorders' samples, when any is recorded)."""
         t = dict(self._engine.timings())
-        if self._probes:
-            t["probes"] = (self._probe_seconds, self._probe_calls)
+        if self._recorders:
+            t["observers"] = tuple(self._engine.observer_timing())
         return t
 
     def passes(self) -> List[Tuple[str, List[str]]]:
         """The passes this scene runs, in order, each with the effects it computes."""
         p = [(n, list(e)) for n, e in self._engine.passes()]
-        if self._probes:
-            p.append(("probes", ["probes"]))
+        if self._recorders:
+            p.append(("observers", list(self._recorders)))
         return p
 
     def set_guard_limits(self, **limits: float) -> None:
@@ -358,7 +339,69 @@ class Simulation:
         """Boolean mask of fluid particles."""
         return np.asarray(self.kinds) == 0
 
-    # ----------------------------------------------------------------- probes
+    # -------------------------------------------------------------- observers
+    def add_recorder(self, name: str, interval: float, start: Optional[float] = None,
+                     until: Optional[float] = None) -> None:
+        """Add a clock on which the core samples measures while it steps.
+
+        A sample is taken at the first completed step on or after each tick
+        ``start + k interval`` (k = 0, 1, ...); the step sizes are not
+        changed to land on the ticks, and a run never returns to Python to
+        take a sample. A step that fails leaves no sample.
+
+        Parameters
+        ----------
+        name : str
+            Recorder label (``"probes"`` is the one :meth:`add_probe` uses).
+        interval : float
+            Time between ticks in s.
+        start : float, optional
+            First tick in s (default: now, so that the measures added
+            before the next step are sampled at its start).
+        until : float, optional
+            Last tick in s (default: none).
+        """
+        start = self.time if start is None else float(start)
+        self._engine.add_recorder(str(name), start, float(interval), None if until is None else float(until))
+        self._recorders[str(name)] = dict(start=start, interval=float(interval),
+                                          until=None if until is None else float(until), measures=[])
+
+    def observe(self, recorder: str, name: str, measure: str, **options: Any) -> None:
+        """Add a measure to a recorder (:meth:`add_recorder`).
+
+        Parameters
+        ----------
+        recorder, name : str
+            The recorder, and the label of the new series.
+        measure : {"point", "particle", "spread", "lowest", "finite"}
+            ``"point"``: Shepard interpolation at ``point`` (options
+            ``quantity``, ``particles``, ``min_support`` as in
+            :meth:`add_probe`). ``"particle"``: the ``quantity`` of the
+            particle with ``id`` (a Lagrangian monitor). ``"spread"``: the
+            spread factor D* of :func:`dropsph.analysis.spread_factor`
+            (options ``dx``, ``diameter``, ``wall_surface``, ``band``,
+            ``max_gap``, ``centre``). ``"lowest"``: the lowest fluid
+            height above ``wall_surface`` in units of ``dx``.
+            ``"finite"``: 1 while every fluid position is finite, else 0.
+        **options
+            The measure's options (lengths in m).
+        """
+        if "point" in options:
+            options["point"] = [float(c) for c in np.asarray(options["point"], dtype=float).ravel()]
+        self._engine.observe(str(recorder), str(name), str(measure), **options)
+        self._recorders[str(recorder)]["measures"].append(dict(name=str(name), measure=str(measure), options=options))
+
+    def recorded(self, recorder: str) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
+        """``{name: (times in s, values)}`` of one recorder's series so far.
+
+        Parameters
+        ----------
+        recorder : str
+            The recorder's name.
+        """
+        _, series = self._engine.recorded(str(recorder))
+        return {k: (t, v) for k, t, v in series}
+
     def add_probe(
         self,
         name: str,
@@ -369,6 +412,10 @@ class Simulation:
         min_support: float = 0.25,
     ) -> None:
         """Record a Shepard-interpolated quantity at a fixed point during runs.
+
+        The probes share the recorder ``"probes"``: its clock starts when
+        the first probe is added, which is sampled at once; a later probe
+        joins at the next tick.
 
         Parameters
         ----------
@@ -382,6 +429,7 @@ class Simulation:
             Which particles enter the interpolation (docs/theory.md §10.3).
         interval : float, optional
             Sampling interval in s (shared by all probes; default 20 dt).
+            A later probe may repeat it but not change it.
         min_support : float
             Report NaN when the fluid Shepard sum is below this.
         """
@@ -392,41 +440,22 @@ class Simulation:
         p = np.asarray(point, dtype=float)
         if p.shape != (self.dim,) or not np.all(np.isfinite(p)):
             raise _core.SceneError(f"point: must be {self.dim} finite coordinates, got {point!r}")
-        if interval is not None:
-            if not (interval > 0 and math.isfinite(interval)):
-                raise _core.SceneError(f"interval: must be a positive time in s, got {interval}")
-            self._probe_interval = float(interval)
-        elif self._probe_interval is None:
-            self._probe_interval = 20 * self.dt
-        first = not self._probes
-        self._probes[name] = dict(
-            point=p, quantity=quantity, particles=particles, min_support=min_support, t=[], v=[]
-        )
-        if first:
-            # the first probe starts the shared sampling clock now; later
-            # probes join it, so every probe has the same sample times
-            self._next_sample = self.time
-            self._maybe_sample()
-
-    def _maybe_sample(self) -> None:
-        if self._probe_interval is None:
-            return
-        if self.time + 1e-15 >= self._next_sample:
-            from .analysis import interpolate
-
-            t0 = _time.perf_counter()
-            self._probe_calls += 1
-            for pr in self._probes.values():
-                v = interpolate(self, pr["point"], pr["quantity"], pr["particles"], pr["min_support"])
-                pr["t"].append(self.time)
-                pr["v"].append(v)
-            while self._next_sample <= self.time + 1e-15:
-                self._next_sample += self._probe_interval
-            self._probe_seconds += _time.perf_counter() - t0
+        if interval is not None and not (interval > 0 and math.isfinite(interval)):
+            raise _core.SceneError(f"interval: must be a positive time in s, got {interval}")
+        clock = self._recorders.get("probes")
+        if clock is None:
+            self.add_recorder("probes", 20 * self.dt if interval is None else float(interval))
+        elif interval is not None and float(interval) != clock["interval"]:
+            raise _core.SceneError(f"interval: the probes share one clock of {clock['interval']:g} s; "
+                                   f"got {interval:g} s for probe {name!r}")
+        self.observe("probes", name, "point", point=p, quantity=quantity, particles=particles,
+                     min_support=float(min_support))
+        if clock is None:
+            self._engine.sample_due()
 
     def probes(self) -> Dict[str, Tuple[np.ndarray, np.ndarray]]:
         """``{name: (times in s, values)}`` recorded so far."""
-        return {k: (np.asarray(p["t"]), np.asarray(p["v"])) for k, p in self._probes.items()}
+        return self.recorded("probes") if "probes" in self._recorders else {}
 
     # ------------------------------------------------------------------ output
     def write_vtk(self, path: "os.PathLike[str] | str", binary: bool = True) -> str:
@@ -462,60 +491,19 @@ class Simulation:
 
         Scene, physics, particles, time, steps, dt (with its recovery cap
         after a retried step), counters (retries included), guard limits,
-        cached rates and probe histories go to exactly ``path`` (npz format, no extension
-        appended). Atomic: a temporary file is renamed over ``path``, so an
-        interrupted save leaves any previous file intact.
+        cached rates and the recorders with their series go to exactly
+        ``path`` (npz format, no extension appended). Atomic: a temporary
+        file is renamed over ``path``, so an interrupted save leaves any
+        previous file intact.
 
         Parameters
         ----------
         path : str or os.PathLike
             Target file; its folder must exist.
         """
-        path = os.fspath(path)
-        sc = self.scene
-        dt0, counters = self._engine.checkpoint_extras()
-        energies = self.energies
-        header = dict(
-            format=CHECKPOINT_FORMAT, version=CHECKPOINT_VERSION, dropsph=_core.__version__,
-            dim=sc.dim, dx=sc.dx, smoothing_ratio=sc.smoothing_ratio, kernel=sc.kernel,
-            rest_density=sc.rest_density, physics=sc.physics.to_dict(), name=sc.name,
-            periodic=sc.periodic, domain=None if sc.domain is None else [list(map(float, sc.domain[0])), list(map(float, sc.domain[1]))],
-            meta=_jsonable(sc.meta), time=self.time, steps=self.steps, dt=self.dt, dt0_acoustic=dt0,
-            counters=[int(c) for c in counters],
-            guard_limits=dict(self._engine.guard_limits()),
-            retry_state=list(self._engine.retry_state()),
-            probes={k: dict(point=list(map(float, p["point"])), quantity=p["quantity"], particles=p["particles"],
-                            min_support=p["min_support"], t=list(map(float, p["t"])), v=list(map(float, p["v"])))
-                    for k, p in self._probes.items()},
-            probe_interval=self._probe_interval, next_sample=self._next_sample,
-        )
-        arrays = dict(
-            header=np.frombuffer(json.dumps(header).encode(), dtype=np.uint8),
-            fluid_positions=sc.fluid_positions, fluid_velocities=sc.fluid_velocities,
-            fluid_densities=sc.fluid_densities, fluid_masses=sc.fluid_masses, wall_positions=sc.wall_positions,
-            positions=np.array(self.positions), velocities=np.array(self.velocities),
-            densities=np.array(self.densities), pressures=np.array(self.pressures),
-            energies=np.zeros(0) if energies is None else np.array(energies),
-            neighbour_reference=np.array(self._engine.neighbour_reference()),
-        )
-        acc, drho, de, xsph, valid = self._engine.cached_rates()
-        header["rates_valid"] = bool(valid)
-        arrays["header"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
-        arrays.update(rate_acc=np.array(acc, dtype=float).reshape(len(acc), sc.dim), rate_drho=np.array(drho, dtype=float),
-                      rate_de=np.array(de, dtype=float),
-                      rate_xsph=np.array(xsph, dtype=float).reshape(len(xsph), sc.dim))
-        directory = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(prefix=".dropsph-", suffix=".tmp", dir=directory)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                np.savez(f, **arrays)
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        from .checkpoint import save
+
+        save(self, path)
 
     @classmethod
     def load(cls, path: "os.PathLike[str] | str") -> "Simulation":
@@ -537,88 +525,10 @@ class Simulation:
         CheckpointError
             Missing, corrupt, truncated or version-mismatched file.
         """
-        path = os.fspath(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except FileNotFoundError:
-            raise CheckpointError(f"{path}: no such checkpoint file") from None
-        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
-            raise CheckpointError(f"{path}: not a readable dropsph checkpoint (corrupt or truncated: {exc})") from None
-        try:
-            header = json.loads(bytes(data["header"]).decode())
-        except Exception:
-            raise CheckpointError(f"{path}: checkpoint header missing or corrupt") from None
-        if header.get("format") != CHECKPOINT_FORMAT:
-            raise CheckpointError(f"{path}: not a dropsph checkpoint")
-        if header.get("version") != CHECKPOINT_VERSION:
-            raise CheckpointError(
-                f"{path}: checkpoint format version {header.get('version')} but this dropsph reads version {CHECKPOINT_VERSION}"
-            )
-        needed = ("fluid_positions", "fluid_velocities", "fluid_densities", "fluid_masses", "wall_positions",
-                  "positions", "velocities", "densities", "pressures", "energies")
-        missing = [k for k in needed if k not in data]
-        if missing:
-            raise CheckpointError(f"{path}: checkpoint lacks {', '.join(missing)}")
-        dom = header["domain"]
-        scene = Scene(
-            header["dim"], header["dx"], data["fluid_positions"], data["fluid_velocities"], data["fluid_densities"],
-            data["fluid_masses"], data["wall_positions"], header["smoothing_ratio"], header["kernel"],
-            header["rest_density"], Physics(**header["physics"]), None if dom is None else (dom[0], dom[1]),
-            header["periodic"], header["name"], header["meta"],
-        )
-        sim = cls(scene)
-        try:
-            sim._engine.restore_state(
-                np.ascontiguousarray(data["positions"], dtype=np.float64),
-                np.ascontiguousarray(data["velocities"], dtype=np.float64),
-                np.ascontiguousarray(data["densities"], dtype=np.float64),
-                np.ascontiguousarray(data["pressures"], dtype=np.float64),
-                np.ascontiguousarray(data["energies"], dtype=np.float64),
-                float(header["time"]), int(header["steps"]), float(header["dt"]), float(header["dt0_acoustic"]),
-                [int(c) for c in header["counters"]],
-            )
-            # absent from checkpoints written before steps were retried:
-            # the defaults and no cap, as those runs had
-            if "guard_limits" in header:
-                sim._engine.set_guard_limits(**header["guard_limits"])
-            if "retry_state" in header:
-                dt, cap, retries, retried = header["retry_state"]
-                sim._engine.restore_retry_state(float(dt), None if cap is None else float(cap), int(retries),
-                                                int(retried))
-            if header.get("rates_valid") and "rate_acc" in data:
-                sim._engine.restore_rates(
-                    np.ascontiguousarray(data["rate_acc"], dtype=np.float64),
-                    np.ascontiguousarray(data["rate_drho"], dtype=np.float64),
-                    np.ascontiguousarray(data["rate_de"], dtype=np.float64),
-                    np.ascontiguousarray(data["rate_xsph"], dtype=np.float64),
-                )
-            ref = data.get("neighbour_reference")
-            if ref is not None and ref.size:
-                sim._engine.restore_neighbour_reference(np.ascontiguousarray(ref, dtype=np.float64))
-        except _core.SceneError as exc:
-            raise CheckpointError(f"{path}: {exc}") from None
-        sim._probe_interval = header["probe_interval"]
-        sim._next_sample = header["next_sample"]
-        for k, p in header["probes"].items():
-            sim._probes[k] = dict(point=np.asarray(p["point"]), quantity=p["quantity"], particles=p["particles"],
-                                  min_support=p["min_support"], t=list(p["t"]), v=list(p["v"]))
-        return sim
+        from .checkpoint import load
+
+        return load(cls, path)
 
     def __repr__(self) -> str:
         return f"Simulation({self.scene.name!r}, t={self.time:.4e} s, steps={self.steps}, particles={self.n_particles})"
 
-
-def _jsonable(obj: Any) -> Any:
-    """Scene meta as JSON (numpy arrays and scalars become lists and floats)."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return str(obj)
-    return obj

@@ -2,16 +2,19 @@
 
 use super::convert::{scene_err, to_pyerr, vectors};
 use super::functions::{in_pool, internal};
+use super::observers::{self, MeasureArgs};
 use super::views::{Buffer, Lend};
 use crate::numerics::kernel::KernelKind;
+use crate::observe::Observed;
 use crate::step::simulation::Simulation;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+/// The simulation with its observers (it dereferences to the simulation).
 enum Inner {
-    D2(Box<Simulation<2>>),
-    D3(Box<Simulation<3>>),
+    D2(Box<Observed<2>>),
+    D3(Box<Observed<3>>),
 }
 
 macro_rules! with_sim {
@@ -86,9 +89,9 @@ impl Engine {
                     periodic,
                     phys,
                 )?;
-                Inner::$variant(Box::new(
+                Inner::$variant(Box::new(Observed::new(
                     py.detach(|| in_pool(|| Simulation::new(sc))).map_err(internal)?.map_err(|e| to_pyerr(py, e))?,
-                ))
+                )))
             }};
         }
         let inner = match dim {
@@ -99,7 +102,8 @@ impl Engine {
         Ok(Self { inner })
     }
 
-    /// Advance n steps, releasing the GIL; Ctrl-C is honoured between steps.
+    /// Advance n steps, releasing the GIL; Ctrl-C is honoured between
+    /// steps. The recorders sample after every step.
     #[pyo3(signature = (n=1))]
     fn step(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
         for _ in 0..n {
@@ -111,10 +115,20 @@ impl Engine {
     }
 
     /// Step until time >= t_end or max_steps steps; returns steps taken.
-    /// Returns after `chunk` steps at most so the caller can update a
-    /// progress bar (call again to continue).
-    #[pyo3(signature = (t_end, max_steps=u64::MAX))]
-    fn run_until(&mut self, py: Python<'_>, t_end: f64, max_steps: u64) -> PyResult<u64> {
+    /// No step passes `until` (default t_end with `land`, else none): the
+    /// one that would ends on it. So with `land` the run ends on t_end, and
+    /// without it stops at the first step on or after t_end. The recorders
+    /// sample after every step; Ctrl-C is honoured every few steps.
+    #[pyo3(signature = (t_end, max_steps=u64::MAX, land=true, until=None))]
+    fn run_until(
+        &mut self,
+        py: Python<'_>,
+        t_end: f64,
+        max_steps: u64,
+        land: bool,
+        until: Option<f64>,
+    ) -> PyResult<u64> {
+        let limit = until.or(land.then_some(t_end));
         if !t_end.is_finite() {
             return Err(scene_err("t_end", "must be finite"));
         }
@@ -122,7 +136,7 @@ impl Engine {
         while done < max_steps {
             let chunk = (max_steps - done).min(16);
             let n = py
-                .detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.run_until(t_end, chunk))))
+                .detach(|| in_pool(|| with_sim!(&mut self.inner, s => s.run(t_end, chunk, limit))))
                 .map_err(internal)?
                 .map_err(|e| to_pyerr(py, e))?;
             done += n;
@@ -268,13 +282,112 @@ impl Engine {
     }
 
     fn reset_timings(&mut self) {
-        with_sim!(&mut self.inner, s => s.pipeline.reset_timings())
+        with_sim!(&mut self.inner, s => {
+            s.pipeline.reset_timings();
+            s.observers.seconds = 0.0;
+            s.observers.samples = 0;
+        })
     }
 
     /// [(pass_name, [effects...]), ...] in execution order.
     fn passes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let v: Vec<(&str, Vec<&str>)> = with_sim!(&self.inner, s => s.pipeline.describe());
         PyList::new(py, v)
+    }
+
+    /// A recorder: a clock ticking at start + k interval (s) up to `until`;
+    /// its measures are sampled at the first step on or after each tick.
+    #[pyo3(signature = (name, start, interval, until=None))]
+    fn add_recorder(&mut self, name: &str, start: f64, interval: f64, until: Option<f64>) -> PyResult<()> {
+        with_sim!(&mut self.inner, s => observers::add_recorder(s, name, start, interval, until))
+    }
+
+    /// Add a measure to a recorder: "point" (Shepard probe), "particle"
+    /// (by id), "spread" (D*), "lowest" (fluid height above the wall in
+    /// dx) or "finite". Its first sample is taken at the next due tick,
+    /// which can be now (before the next step).
+    #[pyo3(signature = (recorder, name, measure, *, point=None, quantity="pressure", particles="fluid",
+                        min_support=0.25, id=None, wall_surface=0.0, band=1.5, max_gap=2.0, centre=0.0,
+                        dx=None, diameter=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn observe(
+        &mut self,
+        recorder: &str,
+        name: &str,
+        measure: &str,
+        point: Option<Vec<f64>>,
+        quantity: &str,
+        particles: &str,
+        min_support: f64,
+        id: Option<u64>,
+        wall_surface: f64,
+        band: f64,
+        max_gap: f64,
+        centre: f64,
+        dx: Option<f64>,
+        diameter: Option<f64>,
+    ) -> PyResult<()> {
+        let args = MeasureArgs {
+            point,
+            field: quantity,
+            set: particles,
+            min_support,
+            id,
+            wall_surface,
+            band,
+            max_gap,
+            centre,
+            dx,
+            diameter,
+        };
+        with_sim!(&mut self.inner, s => observers::observe(s, recorder, name, measure, &args))
+    }
+
+    /// Sample the recorders that are due now, without stepping.
+    fn sample_due(&mut self) {
+        with_sim!(&mut self.inner, s => s.sample_due())
+    }
+
+    /// Names of the recorders, in the order they were added.
+    fn recorders(&self) -> Vec<String> {
+        with_sim!(&self.inner, s => s.observers.recorders.iter().map(|r| r.name.clone()).collect())
+    }
+
+    /// A recorder's clock (start, interval, until, next tick) and its
+    /// series [(name, times, values), ...].
+    #[allow(clippy::type_complexity)]
+    fn recorded<'py>(
+        &self,
+        py: Python<'py>,
+        recorder: &str,
+    ) -> PyResult<((f64, f64, Option<f64>, u64), Vec<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)>)>
+    {
+        with_sim!(&self.inner, s => {
+            let r = observers::recorder(s, recorder)?;
+            let c = &r.schedule;
+            Ok((
+                (c.start, c.interval, c.until, c.next),
+                r.series
+                    .iter()
+                    .map(|x| (x.name.clone(), PyArray1::from_slice(py, &x.times), PyArray1::from_slice(py, &x.values)))
+                    .collect(),
+            ))
+        })
+    }
+
+    /// Put back a recorder's next tick and series (checkpoint restarts).
+    fn restore_recorded(
+        &mut self,
+        recorder: &str,
+        next: u64,
+        series: Vec<(String, Vec<f64>, Vec<f64>)>,
+    ) -> PyResult<()> {
+        with_sim!(&mut self.inner, s => observers::restore(s, recorder, next, series))
+    }
+
+    /// (seconds, samples) spent in the recorders.
+    fn observer_timing(&self) -> (f64, u64) {
+        with_sim!(&self.inner, s => (s.observers.seconds, s.observers.samples))
     }
 
     /// Counters and current diagnostics.

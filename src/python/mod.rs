@@ -10,6 +10,7 @@ mod convert;
 mod diagnostics;
 mod engine;
 mod functions;
+mod observers;
 mod views;
 
 use pyo3::prelude::*;
