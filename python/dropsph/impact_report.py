@@ -1,4 +1,4 @@
-"""The main job's outputs from its :class:`dropsph.impact.ImpactResult` runs:
+"""The main job's outputs from its :class:`dropsph.impact_result.ImpactResult` runs:
 the figures, the time series ``results.csv``, the summary ``results.json``
 and a plain-text table. The CLI and :func:`dropsph.impact.run_impact` both
 write through here.
