@@ -25,7 +25,7 @@ impl Field {
         }
     }
 
-    fn values<'a, const D: usize>(self, sim: &'a Simulation<D>) -> &'a [f64] {
+    fn values<const D: usize>(self, sim: &Simulation<D>) -> &[f64] {
         let p = &sim.ctx.particles;
         match self {
             Self::Pressure => p.pressures(),

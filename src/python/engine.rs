@@ -2,17 +2,15 @@
 
 use super::convert::{scene_err, to_pyerr, vectors};
 use super::functions::{in_pool, internal};
-use super::observers::{self, MeasureArgs};
-use super::views::{Buffer, Lend};
 use crate::numerics::kernel::KernelKind;
 use crate::observe::Observed;
 use crate::step::simulation::Simulation;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 /// The simulation with its observers (it dereferences to the simulation).
-enum Inner {
+pub(super) enum Inner {
     D2(Box<Observed<2>>),
     D3(Box<Observed<3>>),
 }
@@ -20,30 +18,34 @@ enum Inner {
 macro_rules! with_sim {
     ($inner:expr, $s:ident => $body:expr) => {
         match $inner {
-            Inner::D2($s) => $body,
-            Inner::D3($s) => $body,
+            $crate::python::engine::Inner::D2($s) => $body,
+            $crate::python::engine::Inner::D3($s) => $body,
         }
     };
 }
+
+pub(super) use with_sim;
 
 /// A numpy view of one of the simulation's buffers (`$s` binds the
 /// simulation of either dimension); `optional`: None when the buffer is
 /// empty (the effect that fills it is off).
 macro_rules! view {
     ($slf:expr, $s:ident => $buffer:expr) => {{
-        let raw = with_sim!(&$slf.borrow().inner, $s => Buffer::raw(&$buffer[..]));
-        raw.lend($slf)
+        let raw = with_sim!(&$slf.borrow().inner, $s => $crate::python::views::Buffer::raw(&$buffer[..]));
+        $crate::python::views::Lend::lend(raw, $slf)
     }};
     (optional $slf:expr, $s:ident => $buffer:expr) => {{
-        let raw = with_sim!(&$slf.borrow().inner, $s => Buffer::raw(&$buffer[..]));
-        (raw.len() > 0).then(|| raw.lend($slf))
+        let raw = with_sim!(&$slf.borrow().inner, $s => $crate::python::views::Buffer::raw(&$buffer[..]));
+        (raw.len() > 0).then(|| $crate::python::views::Lend::lend(raw, $slf))
     }};
 }
+
+pub(super) use view;
 
 /// The simulation engine (use `dropsph.Simulation`, which wraps it).
 #[pyclass(module = "dropsph._core")]
 pub struct Engine {
-    inner: Inner,
+    pub(super) inner: Inner,
 }
 
 #[pymethods]
@@ -165,18 +167,18 @@ impl Engine {
         with_sim!(&self.inner, s => s.steps())
     }
     #[getter]
-    fn dim(&self) -> usize {
+    pub(super) fn dim(&self) -> usize {
         match self.inner {
             Inner::D2(_) => 2,
             Inner::D3(_) => 3,
         }
     }
     #[getter]
-    fn n_particles(&self) -> usize {
+    pub(super) fn n_particles(&self) -> usize {
         with_sim!(&self.inner, s => s.ctx.particles.len())
     }
     #[getter]
-    fn n_fluid(&self) -> usize {
+    pub(super) fn n_fluid(&self) -> usize {
         with_sim!(&self.inner, s => s.ctx.particles.n_fluid())
     }
     #[getter]
@@ -191,57 +193,6 @@ impl Engine {
     #[getter]
     fn iif_strengths(&self) -> (f64, f64) {
         with_sim!(&self.inner, s => (s.ctx.params.s_ff, s.ctx.params.s_fw))
-    }
-
-    #[getter]
-    fn positions<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        view!(slf, s => s.ctx.particles.positions())
-    }
-    #[getter]
-    fn velocities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
-        view!(slf, s => s.ctx.particles.velocities())
-    }
-    #[getter]
-    fn densities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.densities())
-    }
-    #[getter]
-    fn pressures<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.pressures())
-    }
-    /// Virial pressure of the pairwise surface-tension model (fluid only);
-    /// None unless one is on.
-    #[getter]
-    fn virial_pressures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        view!(optional slf, s => s.ctx.virial_pressure)
-    }
-    /// CSF curvature kappa_i = div n^ in 1/m (fluid only); None unless CSF is on.
-    #[getter]
-    fn curvatures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        view!(optional slf, s => s.ctx.surface.curvature())
-    }
-    /// CSF colour-gradient normals n_i in 1/m (fluid only, pointing out of
-    /// the liquid); None unless CSF is on.
-    #[getter]
-    fn surface_normals<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
-        view!(optional slf, s => s.ctx.surface.normal())
-    }
-    #[getter]
-    fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
-        view!(slf, s => s.ctx.particles.masses())
-    }
-    #[getter]
-    fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
-        view!(slf, s => s.ctx.particles.kinds())
-    }
-    #[getter]
-    fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
-        view!(slf, s => s.ctx.particles.ids())
-    }
-    /// Specific internal energy view, or None when the energy equation is off.
-    #[getter]
-    fn energies<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
-        view!(optional slf, s => s.ctx.particles.energies())
     }
 
     /// Replace the fluid velocities (shape (n_fluid, dim), finite).
@@ -295,101 +246,6 @@ impl Engine {
         PyList::new(py, v)
     }
 
-    /// A recorder: a clock ticking at start + k interval (s) up to `until`;
-    /// its measures are sampled at the first step on or after each tick.
-    #[pyo3(signature = (name, start, interval, until=None))]
-    fn add_recorder(&mut self, name: &str, start: f64, interval: f64, until: Option<f64>) -> PyResult<()> {
-        with_sim!(&mut self.inner, s => observers::add_recorder(s, name, start, interval, until))
-    }
-
-    /// Add a measure to a recorder: "point" (Shepard probe), "particle"
-    /// (by id), "spread" (D*), "lowest" (fluid height above the wall in
-    /// dx) or "finite". Its first sample is taken at the next due tick,
-    /// which can be now (before the next step).
-    #[pyo3(signature = (recorder, name, measure, *, point=None, quantity="pressure", particles="fluid",
-                        min_support=0.25, id=None, wall_surface=0.0, band=1.5, max_gap=2.0, centre=0.0,
-                        dx=None, diameter=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn observe(
-        &mut self,
-        recorder: &str,
-        name: &str,
-        measure: &str,
-        point: Option<Vec<f64>>,
-        quantity: &str,
-        particles: &str,
-        min_support: f64,
-        id: Option<u64>,
-        wall_surface: f64,
-        band: f64,
-        max_gap: f64,
-        centre: f64,
-        dx: Option<f64>,
-        diameter: Option<f64>,
-    ) -> PyResult<()> {
-        let args = MeasureArgs {
-            point,
-            field: quantity,
-            set: particles,
-            min_support,
-            id,
-            wall_surface,
-            band,
-            max_gap,
-            centre,
-            dx,
-            diameter,
-        };
-        with_sim!(&mut self.inner, s => observers::observe(s, recorder, name, measure, &args))
-    }
-
-    /// Sample the recorders that are due now, without stepping.
-    fn sample_due(&mut self) {
-        with_sim!(&mut self.inner, s => s.sample_due())
-    }
-
-    /// Names of the recorders, in the order they were added.
-    fn recorders(&self) -> Vec<String> {
-        with_sim!(&self.inner, s => s.observers.recorders.iter().map(|r| r.name.clone()).collect())
-    }
-
-    /// A recorder's clock (start, interval, until, next tick) and its
-    /// series [(name, times, values), ...].
-    #[allow(clippy::type_complexity)]
-    fn recorded<'py>(
-        &self,
-        py: Python<'py>,
-        recorder: &str,
-    ) -> PyResult<((f64, f64, Option<f64>, u64), Vec<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)>)>
-    {
-        with_sim!(&self.inner, s => {
-            let r = observers::recorder(s, recorder)?;
-            let c = &r.schedule;
-            Ok((
-                (c.start, c.interval, c.until, c.next),
-                r.series
-                    .iter()
-                    .map(|x| (x.name.clone(), PyArray1::from_slice(py, &x.times), PyArray1::from_slice(py, &x.values)))
-                    .collect(),
-            ))
-        })
-    }
-
-    /// Put back a recorder's next tick and series (checkpoint restarts).
-    fn restore_recorded(
-        &mut self,
-        recorder: &str,
-        next: u64,
-        series: Vec<(String, Vec<f64>, Vec<f64>)>,
-    ) -> PyResult<()> {
-        with_sim!(&mut self.inner, s => observers::restore(s, recorder, next, series))
-    }
-
-    /// (seconds, samples) spent in the recorders.
-    fn observer_timing(&self) -> (f64, u64) {
-        with_sim!(&self.inner, s => (s.observers.seconds, s.observers.samples))
-    }
-
     /// Counters and current diagnostics.
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         with_sim!(&self.inner, s => super::diagnostics::diagnostics(py, s))
@@ -428,122 +284,6 @@ impl Engine {
             if let Some(n) = max_retries { l.max_retries = n as u32; }
         });
         Ok(())
-    }
-
-    /// Internal: (dt0_acoustic, counters) for checkpoints.
-    fn checkpoint_extras(&self) -> (f64, Vec<u64>) {
-        with_sim!(&self.inner, s => (s.dt0_acoustic, s.ctx.counters.snapshot().to_vec()))
-    }
-
-    /// Internal: the guard limits, by the names of `set_guard_limits`
-    /// (checkpoints).
-    fn guard_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        with_sim!(&self.inner, s => super::diagnostics::guard_limits(py, &s.guard_limits))
-    }
-
-    /// Internal: (adaptive dt, recovery cap or None, step retries, retried
-    /// steps) for checkpoints.
-    fn retry_state(&self) -> (f64, Option<f64>, u64, u64) {
-        with_sim!(&self.inner, s => (s.dt, s.dt_cap.is_finite().then_some(s.dt_cap), s.step_retries, s.retried_steps))
-    }
-
-    /// Internal: restore `retry_state` from a checkpoint (after `restore_state`).
-    fn restore_retry_state(
-        &mut self,
-        dt: f64,
-        dt_cap: Option<f64>,
-        step_retries: u64,
-        retried_steps: u64,
-    ) -> PyResult<()> {
-        let cap = dt_cap.unwrap_or(f64::INFINITY);
-        if !(dt.is_finite() && dt > 0.0 && cap > 0.0) {
-            return Err(scene_err("checkpoint", format!("bad retry state: dt {dt}, cap {cap}")));
-        }
-        with_sim!(&mut self.inner, s => s.restore_retry_state(dt, cap, step_retries, retried_steps));
-        Ok(())
-    }
-
-    /// Internal: (acc, drho, de, xsph, valid) cached rates (checkpoints).
-    #[allow(clippy::type_complexity)]
-    fn cached_rates(&self) -> (Vec<Vec<f64>>, Vec<f64>, Vec<f64>, Vec<Vec<f64>>, bool) {
-        with_sim!(&self.inner, s => {
-            let r = &s.ctx.rates;
-            (
-                r.acc.iter().map(|v| v.iter().copied().collect()).collect(),
-                r.drho.clone(),
-                r.de.clone(),
-                r.xsph.iter().map(|v| v.iter().copied().collect()).collect(),
-                s.rates_valid,
-            )
-        })
-    }
-
-    /// Internal: restore cached rates from a checkpoint.
-    fn restore_rates(
-        &mut self,
-        acc: PyReadonlyArray2<'_, f64>,
-        drho: PyReadonlyArray1<'_, f64>,
-        de: PyReadonlyArray1<'_, f64>,
-        xsph: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<()> {
-        let nf = self.n_fluid();
-        let dim = self.dim();
-        if acc.shape() != [nf, dim] || drho.len() != nf {
-            return Err(scene_err("checkpoint", "cached rates do not match the scene"));
-        }
-        let (dr, e) = (drho.as_array().to_vec(), de.as_array().to_vec());
-        with_sim!(&mut self.inner, s => super::checkpoint::restore_rates(s, &acc, &dr, &e, &xsph))
-    }
-
-    /// Internal: positions at the last neighbour-list build (checkpoints).
-    fn neighbour_reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows: Vec<Vec<f64>> = with_sim!(&self.inner, s => s.ctx.neighbours.reference().iter().map(|v| v.iter().copied().collect()).collect());
-        PyArray2::from_vec2(py, &rows).unwrap_or_else(|_| PyArray2::zeros(py, [0, self.dim()], false))
-    }
-
-    /// Internal: rebuild the neighbour lists from checkpointed reference positions.
-    fn restore_neighbour_reference(&mut self, reference: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
-        let n = self.n_particles();
-        if reference.shape() != [n, self.dim()] {
-            return Err(scene_err("checkpoint", "neighbour reference positions do not match the scene"));
-        }
-        match &mut self.inner {
-            Inner::D2(s) => s.restore_neighbour_reference(&vectors::<2>("reference", &reference)?),
-            Inner::D3(s) => s.restore_neighbour_reference(&vectors::<3>("reference", &reference)?),
-        }
-        Ok(())
-    }
-
-    /// Internal: overwrite the dynamic state from a checkpoint.
-    #[allow(clippy::too_many_arguments)]
-    fn restore_state(
-        &mut self,
-        positions: PyReadonlyArray2<'_, f64>,
-        velocities: PyReadonlyArray2<'_, f64>,
-        densities: PyReadonlyArray1<'_, f64>,
-        pressures: PyReadonlyArray1<'_, f64>,
-        energies: PyReadonlyArray1<'_, f64>,
-        time: f64,
-        steps: u64,
-        dt: f64,
-        dt0_acoustic: f64,
-        counters: Vec<u64>,
-    ) -> PyResult<()> {
-        let n = self.n_particles();
-        let dim = self.dim();
-        if positions.shape() != [n, dim] || velocities.shape() != [n, dim] {
-            return Err(scene_err(
-                "checkpoint",
-                format!("particle arrays do not match the scene ({n} particles, {dim}D)"),
-            ));
-        }
-        if densities.len() != n || pressures.len() != n || counters.len() != 4 {
-            return Err(scene_err("checkpoint", "scalar arrays do not match the scene"));
-        }
-        let c = [counters[0], counters[1], counters[2], counters[3]];
-        let (rho, p, e) = (densities.as_array().to_vec(), pressures.as_array().to_vec(), energies.as_array().to_vec());
-        let state = super::checkpoint::State { rho: &rho, p: &p, e: &e, time, steps, dt, dt0_acoustic, counters: c };
-        with_sim!(&mut self.inner, s => super::checkpoint::restore_state(s, &positions, &velocities, state))
     }
 
     fn kinetic_energy(&self) -> f64 {

@@ -1,11 +1,12 @@
-//! The recorders' bindings: argument checks and conversions for
-//! `Engine.add_recorder`, `Engine.observe` and the recorded series, for
-//! either dimension.
+//! The recorders' bindings: `Engine.add_recorder`, `Engine.observe` and
+//! the recorded series, with their argument checks, for either dimension.
 
 use super::convert::scene_err;
+use super::engine::{with_sim, Engine};
 use crate::observe::measures::{Field, ProbeSet};
 use crate::observe::{Measure, Observed, Recorder, Schedule, Series};
 use crate::particles::Vector;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 
 /// The optional arguments of `Engine.observe`; which are used depends on
@@ -127,7 +128,7 @@ fn recorder_mut<'a, const D: usize>(s: &'a mut Observed<D>, name: &str) -> PyRes
     s.observers.recorder_mut(name).ok_or_else(|| scene_err("recorder", format!("no recorder named '{name}'")))
 }
 
-pub fn recorder<'a, const D: usize>(s: &'a Observed<D>, name: &str) -> PyResult<&'a Recorder<D>> {
+pub fn find_recorder<'a, const D: usize>(s: &'a Observed<D>, name: &str) -> PyResult<&'a Recorder<D>> {
     s.observers.recorder(name).ok_or_else(|| scene_err("recorder", format!("no recorder named '{name}'")))
 }
 
@@ -154,4 +155,103 @@ pub fn restore<const D: usize>(
     }
     r.schedule.next = next;
     Ok(())
+}
+
+/// Recorders: clocks and measures the core samples while it steps.
+#[pymethods]
+impl Engine {
+    /// A recorder: a clock ticking at start + k interval (s) up to `until`;
+    /// its measures are sampled at the first step on or after each tick.
+    #[pyo3(signature = (name, start, interval, until=None))]
+    fn add_recorder(&mut self, name: &str, start: f64, interval: f64, until: Option<f64>) -> PyResult<()> {
+        with_sim!(&mut self.inner, s => add_recorder(s, name, start, interval, until))
+    }
+
+    /// Add a measure to a recorder: "point" (Shepard probe), "particle"
+    /// (by id), "spread" (D*), "lowest" (fluid height above the wall in
+    /// dx) or "finite". Its first sample is taken at the next due tick,
+    /// which can be now (before the next step).
+    #[pyo3(signature = (recorder, name, measure, *, point=None, quantity="pressure", particles="fluid",
+                        min_support=0.25, id=None, wall_surface=0.0, band=1.5, max_gap=2.0, centre=0.0,
+                        dx=None, diameter=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn observe(
+        &mut self,
+        recorder: &str,
+        name: &str,
+        measure: &str,
+        point: Option<Vec<f64>>,
+        quantity: &str,
+        particles: &str,
+        min_support: f64,
+        id: Option<u64>,
+        wall_surface: f64,
+        band: f64,
+        max_gap: f64,
+        centre: f64,
+        dx: Option<f64>,
+        diameter: Option<f64>,
+    ) -> PyResult<()> {
+        let args = MeasureArgs {
+            point,
+            field: quantity,
+            set: particles,
+            min_support,
+            id,
+            wall_surface,
+            band,
+            max_gap,
+            centre,
+            dx,
+            diameter,
+        };
+        with_sim!(&mut self.inner, s => observe(s, recorder, name, measure, &args))
+    }
+
+    /// Sample the recorders that are due now, without stepping.
+    fn sample_due(&mut self) {
+        with_sim!(&mut self.inner, s => s.sample_due())
+    }
+
+    /// Names of the recorders, in the order they were added.
+    fn recorders(&self) -> Vec<String> {
+        with_sim!(&self.inner, s => s.observers.recorders.iter().map(|r| r.name.clone()).collect())
+    }
+
+    /// A recorder's clock (start, interval, until, next tick) and its
+    /// series [(name, times, values), ...].
+    #[allow(clippy::type_complexity)]
+    fn recorded<'py>(
+        &self,
+        py: Python<'py>,
+        recorder: &str,
+    ) -> PyResult<((f64, f64, Option<f64>, u64), Vec<(String, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)>)>
+    {
+        with_sim!(&self.inner, s => {
+            let r = find_recorder(s, recorder)?;
+            let c = &r.schedule;
+            Ok((
+                (c.start, c.interval, c.until, c.next),
+                r.series
+                    .iter()
+                    .map(|x| (x.name.clone(), PyArray1::from_slice(py, &x.times), PyArray1::from_slice(py, &x.values)))
+                    .collect(),
+            ))
+        })
+    }
+
+    /// Put back a recorder's next tick and series (checkpoint restarts).
+    fn restore_recorded(
+        &mut self,
+        recorder: &str,
+        next: u64,
+        series: Vec<(String, Vec<f64>, Vec<f64>)>,
+    ) -> PyResult<()> {
+        with_sim!(&mut self.inner, s => restore(s, recorder, next, series))
+    }
+
+    /// (seconds, samples) spent in the recorders.
+    fn observer_timing(&self) -> (f64, u64) {
+        with_sim!(&self.inner, s => (s.observers.seconds, s.observers.samples))
+    }
 }

@@ -4,7 +4,7 @@
 //! through its base object; it is read-only, since the state changes only
 //! through the engine's methods.
 
-use super::engine::Engine;
+use super::engine::{view, with_sim, Engine};
 use crate::particles::Vector;
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
@@ -89,5 +89,61 @@ impl Lend for Vectors {
         // SAFETY: clearing the WRITEABLE flag of an array we just created.
         unsafe { (*arr.as_array_ptr()).fields.flags &= !NPY_ARRAY_WRITEABLE };
         arr
+    }
+}
+
+/// The particle arrays and the fields of optional effects, as read-only
+/// zero-copy numpy views.
+#[pymethods]
+impl Engine {
+    #[getter]
+    fn positions<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
+        view!(slf, s => s.ctx.particles.positions())
+    }
+    #[getter]
+    fn velocities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray2<f64>> {
+        view!(slf, s => s.ctx.particles.velocities())
+    }
+    #[getter]
+    fn densities<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        view!(slf, s => s.ctx.particles.densities())
+    }
+    #[getter]
+    fn pressures<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        view!(slf, s => s.ctx.particles.pressures())
+    }
+    /// Virial pressure of the pairwise surface-tension model (fluid only);
+    /// None unless one is on.
+    #[getter]
+    fn virial_pressures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        view!(optional slf, s => s.ctx.virial_pressure)
+    }
+    /// CSF curvature kappa_i = div n^ in 1/m (fluid only); None unless CSF is on.
+    #[getter]
+    fn curvatures<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        view!(optional slf, s => s.ctx.surface.curvature())
+    }
+    /// CSF colour-gradient normals n_i in 1/m (fluid only, pointing out of
+    /// the liquid); None unless CSF is on.
+    #[getter]
+    fn surface_normals<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray2<f64>>> {
+        view!(optional slf, s => s.ctx.surface.normal())
+    }
+    #[getter]
+    fn masses<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<f64>> {
+        view!(slf, s => s.ctx.particles.masses())
+    }
+    #[getter]
+    fn kinds<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u8>> {
+        view!(slf, s => s.ctx.particles.kinds())
+    }
+    #[getter]
+    fn ids<'py>(slf: &Bound<'py, Self>) -> Bound<'py, PyArray1<u64>> {
+        view!(slf, s => s.ctx.particles.ids())
+    }
+    /// Specific internal energy view, or None when the energy equation is off.
+    #[getter]
+    fn energies<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyArray1<f64>>> {
+        view!(optional slf, s => s.ctx.particles.energies())
     }
 }
