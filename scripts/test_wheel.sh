@@ -12,7 +12,8 @@
 #   3. python -m venv WORKDIR/venv; pip install the wheel with its [test] extras,
 #      binary packages only (--only-binary :all:), with cargo/rustc removed from
 #      PATH: nothing may need a Rust toolchain (or any compiler) at install time
-#   4. dropsph imports from the venv's site-packages, _core.pyi and py.typed ship
+#   4. dropsph imports from the venv's site-packages, _core.pyi, py.typed and
+#      the PySPH peer script ship
 #   5. pytest on a copy of tests/ and examples/ in WORKDIR/run (no PYTHONPATH)
 set -euo pipefail
 SRC="$(cd "$(dirname "$0")/.." && pwd)"
@@ -54,7 +55,7 @@ mkdir -p "$WORK/run"
 import os, sys, dropsph, dropsph._core as core
 here = os.path.dirname(dropsph.__file__)
 assert here.startswith(sys.prefix), f"dropsph imported from {here}, not the venv {sys.prefix}"
-for f in ("_core.pyi", "py.typed"):
+for f in ("_core.pyi", "py.typed", "bench/peer_scripts/pysph_dam_break.py"):
     assert os.path.exists(os.path.join(here, f)), f"{f} missing from the wheel"
 print(f"   dropsph {dropsph.__version__} from {here}; core {os.path.basename(core.__file__)}")
 EOF

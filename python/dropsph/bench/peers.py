@@ -24,14 +24,13 @@ VENV = Path(os.environ.get("DROPSPH_PEER_VENV", Path.home() / ".cache" / "dropsp
 
 
 def _peer_script() -> Path:
-    """PySPH's side of the benchmark, ``benches/peers/pysph_dam_break.py`` of the
-    source checkout (it is not part of the installed package)."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        cand = parent / "benches" / "peers" / "pysph_dam_break.py"
-        if cand.exists():
-            return cand
-    raise FileNotFoundError("benches/peers/pysph_dam_break.py not found: run the peer benchmark from a source checkout")
+    """PySPH's side of the benchmark, shipped with the package as a plain
+    file (``dropsph/bench/peer_scripts/pysph_dam_break.py``; it is run by
+    PySPH's interpreter, never imported by dropsph)."""
+    script = Path(__file__).resolve().parent / "peer_scripts" / "pysph_dam_break.py"
+    if not script.exists():
+        raise FileNotFoundError(f"{script}: the PySPH peer script is missing from this installation")
+    return script
 
 
 def ensure_pysph() -> Path:
