@@ -1,0 +1,144 @@
+//! The cell grid: particles binned by integer cell coordinates packed
+//! into one sortable key. A query scans the 3^D surrounding cells with one
+//! binary search per row of three cells.
+
+use super::Domain;
+use crate::particles::Vector;
+use rayon::prelude::*;
+
+const KEY_BITS: u32 = 21;
+const KEY_OFFSET: i64 = 1 << (KEY_BITS - 1);
+const KEY_MASK: i64 = (1 << KEY_BITS) - 1;
+
+/// A binned set of particles (a contiguous index range of the particle
+/// arrays), sorted by cell key.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    cell: f64,
+    inv_cell: f64,
+    origin: Vector<D>,
+    /// Cells per axis along periodic axes (unused for open axes).
+    n_cells: [i64; D],
+    domain: Domain<D>,
+    /// (cell key, particle index), sorted.
+    entries: Vec<(u64, u32)>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// `cell` must be >= the search radius. On periodic axes the cell is
+    /// stretched so that a whole number (>= 3) of cells fills the box.
+    pub fn new(cell: f64, domain: Domain<D>) -> Self {
+        let mut n_cells = [1i64; D];
+        let mut c = cell;
+        for a in 0..D {
+            if domain.periodic[a] {
+                let n = (domain.length[a] / cell).floor().max(1.0) as i64;
+                n_cells[a] = n;
+                // every periodic axis shares one cell size: the largest
+                c = c.max(domain.length[a] / n as f64);
+            }
+        }
+        Self { cell: c, inv_cell: 1.0 / c, origin: domain.lo, n_cells, domain, entries: Vec::new() }
+    }
+
+    #[inline]
+    fn coords(&self, x: &Vector<D>) -> [i64; D] {
+        let mut c = [0i64; D];
+        for a in 0..D {
+            let v = ((x[a] - self.origin[a]) * self.inv_cell).floor() as i64;
+            c[a] = if self.domain.periodic[a] {
+                v.rem_euclid(self.n_cells[a])
+            } else {
+                v.clamp(-KEY_OFFSET + 2, KEY_OFFSET - 2)
+            };
+        }
+        c
+    }
+
+    #[inline]
+    fn key(c: &[i64; D]) -> u64 {
+        let mut k: i64 = 0;
+        for a in (0..D).rev() {
+            k = (k << KEY_BITS) | ((c[a] + KEY_OFFSET) & KEY_MASK);
+        }
+        k as u64
+    }
+
+    /// Re-bin the particles `range` of `positions`.
+    pub fn rebuild(&mut self, positions: &[Vector<D>], range: std::ops::Range<usize>) {
+        let start = range.start;
+        // into the kept buffer: no allocation per rebuild
+        let mut entries = std::mem::take(&mut self.entries);
+        entries.clear();
+        let this = &*self;
+        entries.par_extend(
+            positions[range]
+                .par_iter()
+                .with_min_len(crate::MIN_PAR_LEN_CHEAP)
+                .enumerate()
+                .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32)),
+        );
+        entries.par_sort_unstable();
+        self.entries = entries;
+    }
+
+    /// Append every binned particle j != `exclude` with |x - x_j| < radius.
+    pub fn query(&self, positions: &[Vector<D>], x: &Vector<D>, radius: f64, exclude: u32, out: &mut Vec<u32>) {
+        debug_assert!(radius <= self.cell * (1.0 + 1e-12));
+        let r2 = radius * radius;
+        let c = self.coords(x);
+        // iterate over the 3^(D-1) rows perpendicular to axis 0
+        let rows = 3usize.pow((D - 1) as u32);
+        for row in 0..rows {
+            let mut cc = c;
+            let mut code = row;
+            for a in 1..D {
+                let off = (code % 3) as i64 - 1;
+                code /= 3;
+                let v = c[a] + off;
+                // scenes guarantee >= 3 cells on a periodic axis, so the three
+                // wrapped cells are distinct
+                cc[a] = if self.domain.periodic[a] { v.rem_euclid(self.n_cells[a]) } else { v };
+            }
+            if self.domain.periodic[0] {
+                for off in -1i64..=1 {
+                    let mut c1 = cc;
+                    c1[0] = (c[0] + off).rem_euclid(self.n_cells[0]);
+                    let k = Self::key(&c1);
+                    self.scan(positions, x, r2, exclude, k, k, out);
+                }
+            } else {
+                let mut lo = cc;
+                lo[0] = c[0] - 1;
+                let mut hi = cc;
+                hi[0] = c[0] + 1;
+                self.scan(positions, x, r2, exclude, Self::key(&lo), Self::key(&hi), out);
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn scan(
+        &self,
+        positions: &[Vector<D>],
+        x: &Vector<D>,
+        r2: f64,
+        exclude: u32,
+        klo: u64,
+        khi: u64,
+        out: &mut Vec<u32>,
+    ) {
+        let a = self.entries.partition_point(|e| e.0 < klo);
+        let b = a + self.entries[a..].partition_point(|e| e.0 <= khi);
+        for &(_, j) in &self.entries[a..b] {
+            if j == exclude {
+                continue;
+            }
+            let d = self.domain.displacement(x, &positions[j as usize]);
+            if d.norm_squared() < r2 {
+                out.push(j);
+            }
+        }
+    }
+}
