@@ -1,0 +1,85 @@
+//! The pair-loop inputs of each particle, packed together once per
+//! evaluation so that a neighbour costs one or two cache lines instead of
+//! five arrays.
+
+use crate::particles::Vector;
+use crate::physics::riemann::SideState;
+use crate::step::pipeline::Context;
+use rayon::prelude::*;
+
+/// Pair-loop inputs of one particle. Besides the state it carries the
+/// per-particle factors of the pair terms (sound speed, p/rho^2, the
+/// artificial-pressure coefficient), computed once per particle per
+/// evaluation instead of once per pair (per pair, the classic pressure term
+/// and the artificial pressure cost four divisions).
+#[derive(Clone, Copy, Debug)]
+#[repr(C)]
+pub struct Packed<const D: usize> {
+    pub x: Vector<D>,
+    pub v: Vector<D>,
+    pub rho: f64,
+    pub p: f64,
+    pub c: f64,
+    pub m: f64,
+    /// p / rho^2.
+    pub p_rho2: f64,
+    /// Monaghan 2000 artificial-pressure coefficient R (0 when off):
+    /// -eps p/rho^2 for p < 0, 0.01 p/rho^2 otherwise.
+    pub tens: f64,
+}
+
+impl<const D: usize> Packed<D> {
+    fn zero() -> Self {
+        let z = Vector::<D>::zeros();
+        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, p_rho2: 0.0, tens: 0.0 }
+    }
+
+    #[inline(always)]
+    pub(super) fn side(&self) -> SideState<D> {
+        SideState { v: self.v, rho: self.rho, p: self.p, c: self.c, p_rho2: self.p_rho2 }
+    }
+}
+
+/// Refresh `packed` for the state in `ctx`: every fluid particle and the
+/// active walls. Only the active walls can be a fluid particle's
+/// neighbour; the other wall entries are never read.
+pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context<D>) {
+    let nf = ctx.particles.n_fluid();
+    let n = ctx.particles.len();
+    if packed.len() != n {
+        *packed = vec![Packed::zero(); n];
+    }
+    let prm = &ctx.params;
+    let tensile = prm.tensile_correction > 0.0;
+    let (p, eos) = (&ctx.particles, &ctx.eos);
+    let eps = prm.tensile_correction;
+    let pack = |k: usize| {
+        let rho = p.densities()[k];
+        let pr = p.pressures()[k];
+        let p_rho2 = pr / (rho * rho);
+        let tens = if !tensile {
+            0.0
+        } else if pr < 0.0 {
+            -eps * p_rho2
+        } else {
+            0.01 * p_rho2
+        };
+        Packed {
+            x: p.positions()[k],
+            v: p.velocities()[k],
+            rho,
+            p: pr,
+            c: eos.sound(rho),
+            m: p.masses()[k],
+            p_rho2,
+            tens,
+        }
+    };
+    packed[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
+        *q = pack(k);
+    });
+    for &w in &ctx.neighbours.active_walls {
+        let k = nf + w as usize;
+        packed[k] = pack(k);
+    }
+}
