@@ -1,149 +1,27 @@
 //! The physics options, described once.
 //!
 //! [`PHYSICS_OPTIONS`] is the single table of every option of
-//! [`PhysicsConfig`]: its name, kind, default, unit, choices and doc. The
-//! Python bindings loop over it to read an option dictionary, the Python
-//! layer builds `Physics` (defaults, type checks, docstring) from it, and the
-//! typed stub is generated from it. [`set`] is the one place that stores a
-//! value in the config. Adding an option: a field in `PhysicsConfig` (and its
-//! `Default`), a row here and an arm in [`set`]; the tests below fail until
-//! the three agree.
+//! [`PhysicsConfig`](crate::scene::PhysicsConfig): its name, kind, default,
+//! unit, choices and doc. The Python bindings loop over it to read an option
+//! dictionary, the Python layer builds `Physics` (defaults, type checks,
+//! docstring) from it, and the typed stub is generated from it. [`set`]
+//! (store.rs) is the one place that stores a value in the config; the types
+//! a row is made of are in schema.rs. Adding an option: a field in
+//! `PhysicsConfig` (and its `Default`), a row here and an arm in [`set`]; the
+//! tests below fail until the three agree.
 //!
 //! Kinds check the type and sign of a value; ranges that are physics (cfl in
 //! (0, 1], a contact angle in (0, 180) degrees) stay in
 //! `SceneConfig::validate`, which sees the whole scene.
 
+mod schema;
+mod store;
+
+pub use schema::{NoneMeans, OptionKind, OptionSpec, Value};
+pub use store::set;
+
 use crate::error::SimError;
-use crate::physics::surface_tension::SurfaceTensionModel;
-use crate::physics::viscosity::ViscosityModel;
-use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
-use crate::step::pipeline::WallSlip;
-
-/// What values an option takes.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum OptionKind {
-    Bool,
-    /// A finite number >= 0.
-    Float,
-    /// A finite number of either sign (pressures).
-    SignedFloat,
-    /// A whole number of steps >= 0.
-    Steps,
-    /// One of these strings.
-    Choice(&'static [&'static str]),
-    /// One finite component per axis (2 or 3).
-    Vector,
-}
-
-impl OptionKind {
-    /// The name the Python layer dispatches on.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Bool => "bool",
-            Self::Float => "float",
-            Self::SignedFloat => "signed_float",
-            Self::Steps => "steps",
-            Self::Choice(_) => "choice",
-            Self::Vector => "vector",
-        }
-    }
-
-    pub fn choices(self) -> &'static [&'static str] {
-        match self {
-            Self::Choice(c) => c,
-            _ => &[],
-        }
-    }
-}
-
-/// An option's value. Borrowed, so the table's defaults are constants and a
-/// parsed value needs no copy.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Value<'a> {
-    None,
-    Bool(bool),
-    Float(f64),
-    Steps(i64),
-    Choice(&'a str),
-    Vector(&'a [f64]),
-}
-
-/// What `None` stands for. The core never sees the filled-in defaults'
-/// `None`: the Python layer replaces it before building the engine, because
-/// the value depends on the dimension or on another option.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum NoneMeans {
-    /// None reaches the core as is: the effect is off, or the core chooses
-    /// the value from the scene.
-    Itself,
-    /// The value follows the choice made for another option:
-    /// `(choice, value)` for each of its choices.
-    ByChoice { option: &'static str, values: &'static [(&'static str, f64)] },
-    /// Standard gravity of this magnitude (m/s^2), along -y in 2D and -z in 3D.
-    StandardGravity(f64),
-}
-
-/// One physics option.
-#[derive(Clone, Copy, Debug)]
-pub struct OptionSpec {
-    pub name: &'static str,
-    pub kind: OptionKind,
-    /// Whether `None` is a valid value (see `none_means`).
-    pub optional: bool,
-    /// The default of `dropsph.Physics()`.
-    pub default: Value<'static>,
-    pub none_means: NoneMeans,
-    /// SI unit, "" for dimensionless numbers, switches and choices.
-    pub unit: &'static str,
-    /// One line, for tables.
-    pub doc: &'static str,
-    /// Further sentences for the `Physics` docstring ("" if none).
-    pub details: &'static str,
-}
-
-const fn spec(name: &'static str, kind: OptionKind, default: Value<'static>, unit: &'static str) -> OptionSpec {
-    OptionSpec { name, kind, optional: false, default, none_means: NoneMeans::Itself, unit, doc: "", details: "" }
-}
-
-impl OptionSpec {
-    /// An option whose default is None.
-    const fn optional(mut self) -> Self {
-        self.optional = true;
-        self.default = Value::None;
-        self
-    }
-    const fn none_means(mut self, n: NoneMeans) -> Self {
-        self.none_means = n;
-        self
-    }
-    const fn doc(mut self, doc: &'static str) -> Self {
-        self.doc = doc;
-        self
-    }
-    const fn details(mut self, details: &'static str) -> Self {
-        self.details = details;
-        self
-    }
-
-    /// The value the core's `PhysicsConfig::default()` holds, where the
-    /// `Physics()` default is a None that the Python layer fills in from
-    /// another option's default. None when the fill-in needs the scene
-    /// (gravity: the core has no default, the Python layer always sends it).
-    pub fn core_default(&self) -> Value<'static> {
-        match (self.default, self.none_means) {
-            (Value::None, NoneMeans::ByChoice { option, values }) => {
-                let chosen = find(option).map(|o| o.default);
-                values
-                    .iter()
-                    .find(|(c, _)| Some(Value::Choice(c)) == chosen)
-                    .map(|&(_, v)| Value::Float(v))
-                    .unwrap_or(Value::None)
-            }
-            (v, _) => v,
-        }
-    }
-}
-
+use schema::spec;
 use OptionKind::{Bool, Choice, Float, SignedFloat, Steps, Vector};
 
 /// Standard gravity in m/s^2.
@@ -269,103 +147,11 @@ pub fn unknown(name: &str) -> SimError {
     SimError::scene(name, format!("unknown physics option; known options: {}", known.join(", ")))
 }
 
-/// "'a', 'b' or 'c'", as the messages list the choices.
-fn quoted_list(choices: &[&str]) -> String {
-    let q: Vec<String> = choices.iter().map(|c| format!("'{c}'")).collect();
-    match q.split_last() {
-        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
-        _ => q.concat(),
-    }
-}
-
-/// Check `value` against option `name`'s kind and store it in `p`.
-///
-/// `Value::None` on an optional option stores None where the config has an
-/// `Option` and keeps the core's default where it has not (the Python layer
-/// fills those in first). The match below is the only code that maps an
-/// option's name to a field.
-pub fn set(p: &mut PhysicsConfig, name: &str, value: Value<'_>) -> Result<(), SimError> {
-    let Some(o) = find(name) else {
-        return Err(unknown(name));
-    };
-    let bad_kind = || SimError::scene(name, format!("expected a {} value, got {value:?}", o.kind.name()));
-    // the kind's own checks; everything after this matches on well-formed values
-    match (o.kind, value) {
-        (_, Value::None) if o.optional => {}
-        (Bool, Value::Bool(_)) | (Float | SignedFloat, Value::Float(_)) | (Vector, Value::Vector(_)) => {}
-        (Steps, Value::Steps(n)) if n < 0 => {
-            return Err(SimError::scene(name, format!("must be >= 0 steps, got {n}")));
-        }
-        (Steps, Value::Steps(_)) => {}
-        (Choice(choices), Value::Choice(c)) if !choices.contains(&c) => {
-            return Err(SimError::scene(name, format!("must be {}, got '{c}'", quoted_list(choices))));
-        }
-        (Choice(_), Value::Choice(_)) => {}
-        _ => return Err(bad_kind()),
-    }
-    let float = |v: Value<'_>| if let Value::Float(x) = v { Some(x) } else { None };
-    let flag = |v: Value<'_>| matches!(v, Value::Bool(true));
-    // None on a field without an Option keeps its value
-    let keep_or = |current: f64, v: Value<'_>| float(v).unwrap_or(current);
-    match (name, value) {
-        ("formulation", Value::Choice(c)) => {
-            p.formulation = match c {
-                "classic" => Formulation::Classic,
-                _ => Formulation::Riemann,
-            }
-        }
-        ("riemann_limiter", v) => p.riemann_limiter = flag(v),
-        ("limiter_eta", v) => p.limiter_eta = keep_or(p.limiter_eta, v),
-        ("artificial_viscosity", v) => p.artificial_viscosity = keep_or(p.artificial_viscosity, v),
-        ("artificial_viscosity_beta", v) => p.artificial_viscosity_beta = keep_or(p.artificial_viscosity_beta, v),
-        ("viscosity", v) => p.viscosity = float(v),
-        ("viscosity_model", Value::Choice(c)) => {
-            p.viscosity_model = ViscosityModel::parse(c).ok_or_else(bad_kind)?;
-        }
-        ("wall_slip", Value::Choice(c)) => {
-            p.wall_slip = match c {
-                "free-slip" => WallSlip::FreeSlip,
-                _ => WallSlip::NoSlip,
-            }
-        }
-        ("shepard_every", Value::Steps(n)) => p.shepard_every = n as u64,
-        ("gradient_correction", v) => p.gradient_correction = flag(v),
-        ("energy", v) => p.energy = flag(v),
-        ("xsph", v) => p.xsph = keep_or(p.xsph, v),
-        ("gravity", Value::Vector(g)) => p.gravity = g.to_vec(),
-        ("gravity", _) => {}
-        ("sound_speed", v) => p.sound_speed = float(v),
-        ("cfl", v) => p.cfl = keep_or(p.cfl, v),
-        ("surface_tension", v) => p.surface_tension = float(v),
-        ("surface_tension_model", Value::Choice(c)) => {
-            p.surface_tension_model = SurfaceTensionModel::parse(c).ok_or_else(bad_kind)?;
-        }
-        ("contact_angle", v) => p.contact_angle = keep_or(p.contact_angle, v),
-        ("reference_speed", v) => p.reference_speed = float(v),
-        ("wall_pressure_floor", v) => p.wall_pressure_floor = float(v),
-        ("background_pressure", v) => p.background_pressure = keep_or(p.background_pressure, v),
-        ("integrator", Value::Choice(c)) => {
-            p.integrator = match c {
-                "kdk" => IntegratorKind::KickDriftKick,
-                "pec" => IntegratorKind::PredictEvaluateCorrect,
-                _ => IntegratorKind::Midpoint,
-            }
-        }
-        ("hydrostatic_balance", v) => p.hydrostatic_balance = flag(v),
-        ("xsph_energy_consistent", v) => p.xsph_energy_consistent = flag(v),
-        ("far_field_radius", v) => p.far_field_radius = float(v),
-        ("tensile_correction", v) => p.tensile_correction = keep_or(p.tensile_correction, v),
-        ("shifting", v) => p.shifting = keep_or(p.shifting, v),
-        ("damping", v) => p.damping = keep_or(p.damping, v),
-        // a row in the table without an arm here: the tests catch it
-        _ => return Err(SimError::scene(name, "option in the schema but not stored by options::set")),
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
+    use super::store::quoted_list;
     use super::*;
+    use crate::scene::PhysicsConfig;
 
     /// A valid value other than the default, per option.
     fn other_value(o: &OptionSpec) -> Value<'static> {
