@@ -3,8 +3,8 @@
 //!
 //! - [`pipeline`] the pass trait, the shared context, timings
 //! - [`integrator`] the state updates of the integrators and the step start
-//! - [`scheme`] the pass list and integrator a scene's options make, and
-//!   the check of the pass order
+//! - [`scheme`] the effects a scene's options switch on, the pass list and
+//!   integrator they make, and the check of the pass order
 //! - [`time_step`] the adaptive dt and its four constraints
 //! - [`simulation`] a running simulation: construction and energies
 //! - [`stepping`] the stepping loop with retries and roll-back

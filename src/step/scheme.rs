@@ -1,5 +1,6 @@
-//! The scheme: which passes a scene's options put in the step, in which
-//! order, and with which integrator.
+//! The scheme: which effects a scene's options switch on ([`Scheme`]),
+//! which passes they put in the step, in which order, and with which
+//! integrator.
 //!
 //! The order rules are not left to comments: every pass declares the
 //! fields it reads, writes, adds to and overrides ([`Access`]), and
@@ -18,12 +19,16 @@ use crate::physics::fluid_rates::FluidRatesPass;
 use crate::physics::gravity::GravityPass;
 use crate::physics::riemann::{ClassicFlux, Flux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
-use crate::physics::surface_tension::{CsfCurvatureForcePass, CsfNormalPass, CsfParams, IifPass};
+use crate::physics::surface_tension::{
+    calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
+    IifPass, SurfaceTensionModel,
+};
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
-use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
+use crate::scene::{Formulation, IntegratorKind, PhysicsConfig, SceneConfig};
+use crate::step::guards::Warning;
 use crate::step::integrator::{Integrator, KickDriftKick, Midpoint, PredictEvaluateCorrect};
-use crate::step::pipeline::{Access, Fields, Pass, Pipeline};
+use crate::step::pipeline::{Access, Fields, Pass, Pipeline, WallSlip};
 
 /// The effects a scene switches on, derived once from its options (the
 /// simulation sizes its fields from the same switches).
@@ -39,6 +44,106 @@ pub struct Switches {
     pub csf: Option<CsfParams>,
     /// The energy-consistent XSPH force (XSPH with the IIF).
     pub xsph_force: bool,
+    /// The wall floor's lift is taken back out by the fluid-wall pairs (the
+    /// walls keep it per particle).
+    pub floor_lift: bool,
+}
+
+/// What a scene's options make of the step: the effects they switch on and
+/// the numbers that decide them, derived once (the simulation takes its
+/// parameters and sizes its fields from the same values).
+#[derive(Clone, Debug)]
+pub struct Scheme {
+    /// The options it was derived from.
+    pub physics: PhysicsConfig,
+    pub switches: Switches,
+    /// Dynamic viscosity mu, 0 when the viscous term is off.
+    pub viscosity: f64,
+    /// Physical surface tension sigma, 0 when off.
+    pub sigma: f64,
+    /// IIF pair strengths, fluid-fluid and fluid-wall (0 without the IIF).
+    pub s_ff: f64,
+    pub s_fw: f64,
+    /// The well-balanced Riemann diffusion acts: asked for, and gravity on.
+    pub hydrostatic_balance: bool,
+    /// What the scene runs with other than what it asked for (an IIF
+    /// without a calibration for its kernel), for the caller to report.
+    pub warnings: Vec<Warning>,
+}
+
+impl Scheme {
+    pub fn new<const D: usize>(scene: &SceneConfig<D>) -> Self {
+        let ph = &scene.physics;
+        let gravity = scene.gravity();
+        let visc = ph.viscosity.is_some_and(|m| m > 0.0);
+        let has_walls = !scene.wall_positions.is_empty();
+        let sigma = ph.surface_tension.filter(|&s| s > 0.0).unwrap_or(0.0);
+        let model = (sigma > 0.0).then_some(ph.surface_tension_model);
+        let mut warnings = Vec::new();
+        let (s_ff, s_fw) = match model {
+            Some(SurfaceTensionModel::IifPaper) => {
+                let s0 = mean_field_strength(sigma, scene.dx, scene.h(), D);
+                let kappa = match calibration_factor(scene.kernel, D, scene.smoothing_ratio) {
+                    Some(k) => k,
+                    None => {
+                        warnings.push(Warning {
+                            hazard: "calibration",
+                            step: 0,
+                            message: format!(
+                                "surface_tension_model 'iif_paper' has no calibration for kernel '{}', {}D,                                  h/dx = {}; using the mean-field strength (docs/calibration.md)",
+                                scene.kernel.name(),
+                                D,
+                                scene.smoothing_ratio
+                            ),
+                        });
+                        1.0
+                    }
+                };
+                let s_ff = s0 * kappa;
+                (s_ff, s_ff * wall_ratio_for_angle(ph.contact_angle))
+            }
+            _ => (0.0, 0.0),
+        };
+        let csf = (model == Some(SurfaceTensionModel::Csf)).then(|| CsfParams::new(sigma, ph.contact_angle));
+        let hydrostatic_balance = ph.hydrostatic_balance && gravity.norm() > 0.0;
+        let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
+        // what the wall floor lifts is taken back out where it is the
+        // hydrostatic head above a free surface; with a pairwise surface
+        // tension the floor is the relaxed drop's rest state (see
+        // `WallStatePass::pressure_floor`) and stays the wall's state
+        let floor_lift = has_walls && hydrostatic_balance && s_ff == 0.0;
+        let xsph_force = ph.xsph > 0.0 && s_ff > 0.0 && ph.xsph_energy_consistent;
+        let switches = Switches {
+            walls: has_walls,
+            viscosity: visc,
+            no_slip_velocity,
+            gravity: gravity.norm() > 0.0,
+            iif: s_ff > 0.0,
+            csf,
+            xsph_force,
+            floor_lift,
+        };
+        Self {
+            physics: ph.clone(),
+            switches,
+            viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
+            sigma,
+            s_ff,
+            s_fw,
+            hydrostatic_balance,
+            warnings,
+        }
+    }
+
+    /// The scene's pipeline (see [`pipeline`]).
+    pub fn pipeline<const D: usize>(&self) -> Result<Pipeline<D>, SimError> {
+        pipeline(&self.physics, &self.switches)
+    }
+
+    /// The scene's integrator.
+    pub fn integrator<const D: usize>(&self) -> &'static dyn Integrator<D> {
+        integrator(self.physics.integrator)
+    }
 }
 
 /// The fluid-rates loop monomorphised for the switches.
@@ -237,6 +342,7 @@ mod tests {
             iif: true,
             csf: Some(CsfParams::new(0.07, 90.0)),
             xsph_force: true,
+            floor_lift: true,
         };
         (ph, sw)
     }

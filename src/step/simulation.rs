@@ -1,5 +1,6 @@
-//! A running simulation: the context and the pass pipeline built from the
-//! scene, the state setters and the energies. The stepping loop is in
+//! A running simulation: the particles and the context built from the
+//! scene, with the pipeline and integrator its scheme gives; the state
+//! setters and the energies. The stepping loop is in
 //! [`super::stepping`], checkpoint restarts in [`super::checkpoint`].
 
 use crate::error::SimError;
@@ -7,21 +8,19 @@ use crate::numerics::kernel::Kernel;
 use crate::numerics::neighbours::NeighbourLists;
 use crate::particles::{Arrays, Particles, Vector, FLUID, WALL};
 use crate::physics::eos::Tait;
-use crate::physics::surface_tension::{
-    calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfParams, SurfaceFields, SurfaceTensionModel,
-};
+use crate::physics::surface_tension::SurfaceFields;
 use crate::scene::SceneConfig;
 use crate::step::diagnostics::Counters;
 use crate::step::guards::{GuardCounters, GuardLimits, Warning};
 use crate::step::integrator::{Integrator, StepStart};
-use crate::step::pipeline::{Context, Matrix, Params, Pipeline, Rates, WallSlip};
-use crate::step::scheme::{self, Switches};
+use crate::step::pipeline::{Context, Matrix, Params, Pipeline, Rates};
+use crate::step::scheme::Scheme;
 use crate::step::time_step::{stable_time_step, TimeStep};
 
 pub struct Simulation<const D: usize> {
     pub ctx: Context<D>,
     pub pipeline: Pipeline<D>,
-    /// The scene's integrator (stateless; see `scheme::integrator`).
+    /// The scene's integrator (stateless; see `Scheme::integrator`).
     pub integrator: &'static dyn Integrator<D>,
     /// The scene's parameters; its particle arrays moved into `ctx.particles`.
     pub scene: SceneConfig<D>,
@@ -62,6 +61,8 @@ impl<const D: usize> Simulation<D> {
         let nf = scene.fluid_positions.len();
         let nw = scene.wall_positions.len();
         let n = nf + nw;
+        // before the particle arrays move out of the scene
+        let scheme = Scheme::new(&scene);
 
         // Memory: the particle arrays take the scene's buffers instead of
         // copying them (the scene keeps only its parameters afterwards).
@@ -96,81 +97,36 @@ impl<const D: usize> Simulation<D> {
         );
 
         let gravity = scene.gravity();
-        let visc = ph.viscosity.is_some_and(|m| m > 0.0);
-        let has_walls = nw > 0;
-        let sigma = ph.surface_tension.filter(|&s| s > 0.0).unwrap_or(0.0);
-        let model = (sigma > 0.0).then_some(ph.surface_tension_model);
-        let mut start_warnings = Vec::new();
-        let (s_ff, s_fw) = match model {
-            Some(SurfaceTensionModel::IifPaper) => {
-                let s0 = mean_field_strength(sigma, dx, h, D);
-                let kappa = match calibration_factor(scene.kernel, D, scene.smoothing_ratio) {
-                    Some(k) => k,
-                    None => {
-                        start_warnings.push(Warning {
-                            hazard: "calibration",
-                            step: 0,
-                            message: format!(
-                                "surface_tension_model 'iif_paper' has no calibration for kernel '{}', {}D,                                  h/dx = {}; using the mean-field strength (docs/calibration.md)",
-                                scene.kernel.name(),
-                                D,
-                                scene.smoothing_ratio
-                            ),
-                        });
-                        1.0
-                    }
-                };
-                let s_ff = s0 * kappa;
-                (s_ff, s_ff * wall_ratio_for_angle(ph.contact_angle))
-            }
-            _ => (0.0, 0.0),
-        };
-        let csf = (model == Some(SurfaceTensionModel::Csf)).then(|| CsfParams::new(sigma, ph.contact_angle));
+        let sw = scheme.switches;
         let params = Params {
             dx,
             gravity,
-            viscosity: if visc { ph.viscosity.unwrap_or(0.0) } else { 0.0 },
+            viscosity: scheme.viscosity,
             viscosity_model: ph.viscosity_model,
             wall_slip: ph.wall_slip,
             av_alpha: ph.artificial_viscosity,
             av_beta: ph.artificial_viscosity_beta,
             xsph: ph.xsph,
-            s_ff,
-            s_fw,
-            surface_tension: sigma,
+            s_ff: scheme.s_ff,
+            s_fw: scheme.s_fw,
+            surface_tension: scheme.sigma,
             cfl: ph.cfl,
-            hydrostatic_balance: ph.hydrostatic_balance && gravity.norm() > 0.0,
+            hydrostatic_balance: scheme.hydrostatic_balance,
             tensile_correction: ph.tensile_correction,
         };
         // Verlet skin of 15% of the support: lists are rebuilt every few steps
         let neighbours =
             NeighbourLists::with_skin(kernel.support(), 0.15 * kernel.support(), domain, particles.positions(), nf);
-        let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
-        // what the wall floor lifts is taken back out where it is the
-        // hydrostatic head above a free surface; with a pairwise surface
-        // tension the floor is the relaxed drop's rest state (see
-        // `WallStatePass::pressure_floor`) and stays the wall's state
-        let floor_lift = has_walls && params.hydrostatic_balance && s_ff == 0.0;
-        let xsph_force = ph.xsph > 0.0 && s_ff > 0.0 && ph.xsph_energy_consistent;
         let rates = Rates {
             drho: vec![0.0; nf],
             acc: vec![Vector::<D>::zeros(); nf],
             de: if ph.energy { vec![0.0; nf] } else { vec![] },
             xsph: if ph.xsph > 0.0 { vec![Vector::<D>::zeros(); nf] } else { vec![] },
-            conservative: if xsph_force { vec![Vector::<D>::zeros(); nf] } else { vec![] },
+            conservative: if sw.xsph_force { vec![Vector::<D>::zeros(); nf] } else { vec![] },
         };
 
-        let switches = Switches {
-            walls: has_walls,
-            viscosity: visc,
-            no_slip_velocity,
-            gravity: gravity.norm() > 0.0,
-            iif: s_ff > 0.0,
-            csf,
-            xsph_force,
-        };
-        let pipeline = scheme::pipeline::<D>(ph, &switches)?;
-        let integrator = scheme::integrator::<D>(ph.integrator);
+        let pipeline = scheme.pipeline::<D>()?;
+        let integrator = scheme.integrator::<D>();
 
         let ctx = Context {
             particles,
@@ -180,10 +136,10 @@ impl<const D: usize> Simulation<D> {
             params,
             rates,
             correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
-            surface: if csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
-            virial_pressure: if s_ff > 0.0 { vec![0.0; nf] } else { vec![] }.into_boxed_slice(),
-            wall_velocity: if no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
-            wall_floor_lift: if floor_lift { vec![0.0; nw] } else { vec![] },
+            surface: if sw.csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
+            virial_pressure: if sw.iif { vec![0.0; nf] } else { vec![] }.into_boxed_slice(),
+            wall_velocity: if sw.no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
+            wall_floor_lift: if sw.floor_lift { vec![0.0; nw] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),
             last_dt: 0.0,
@@ -206,7 +162,7 @@ impl<const D: usize> Simulation<D> {
             dt0_acoustic: ts.acoustic,
             guard_limits: GuardLimits::default(),
             guard_counters: GuardCounters::default(),
-            warnings: start_warnings,
+            warnings: scheme.warnings,
             rates_valid: false,
         };
         // one evaluation so that wall pressures, rates and dt are meaningful at t = 0
