@@ -115,9 +115,9 @@ def report(res: Dict[str, Any], command: str, quick: bool, threads: int, commit:
         "",
         "Notes:",
         "",
-        "* The peer case is PySPH's own 2D dam break (benches/peers/), both codes to the same physical end "
-        "time, PySPH with `--openmp` on the same threads; the PySPH time is the best of two runs after a "
-        "compiling one.",
+        "* The peer case is PySPH's own 2D dam break (python/dropsph/bench/peer_scripts/), both codes to the "
+        "same physical end time, PySPH with `--openmp` on the same threads; the PySPH time is the best of two "
+        "runs after a compiling one.",
         "* t* = (t - t_impact) U / D. Stepping times exclude the scene build; the 3D build times include "
         "the relaxation of the drop (alone, without the wall), the first with an empty cache folder.",
         "* The small-scene figure counts all particles of the drop impact (fluid and wall) and the fluid "
