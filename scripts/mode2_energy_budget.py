@@ -53,7 +53,7 @@ from scipy.spatial import cKDTree
 
 import dropsph
 from dropsph import scenes
-from dropsph.analysis import fit_damped_cosine, mode2_deformation
+from dropsph.analysis import fit_damped_cosine
 
 RELIABLE, FULL_WEIGHT = 0.1, 0.3
 

@@ -95,8 +95,9 @@ def test_mode2_period(dim, n, periods):
                    "(2D, R/dx = 12, Wendland h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). "
                    "With viscosity_model='monaghan_cleary': 14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; "
                    "24.5 at R/dx = 24 and c0 = 20; over mu = 0.005-0.02 Pa s the decay is 0.64 x theory - 10.8 1/s. "
-                   "The CSF's force direction and curvature carry-out change it by < 2 1/s "
-                   "(docs/calibration.md §7)")
+                   "The CSF's force direction and curvature carry-out change it by < 2 1/s; an energy budget "
+                   "finds the CSF doing net work on the mode, -22 1/s, through the curl of its force "
+                   "(docs/calibration.md §7, §7.1)")
 def test_mode2_decay_rate():
     R = 1e-3
     sc = scenes.oscillating_drop(2, R, R / 12)
