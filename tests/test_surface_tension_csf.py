@@ -91,6 +91,35 @@ def test_mode2_period(dim, n, periods):
     assert 2 * math.pi / w == pytest.approx(T, rel=0.10), f"omega {w:.1f} vs {omega:.1f} rad/s"
 
 
+@pytest.mark.slow
+def test_laplace_pressure_at_four_radii_within_five_percent():
+    """The slow tolerance: 2D drops at R/dx = 8, 11, 15, 20 each within 5%
+    of sigma/R (measured 2026-12-17: 1.028, 1.006, 1.008, 1.001), and the
+    slope through the origin within 5% of sigma."""
+    radii = (8, 11, 15, 20)
+    rows = [_relax(2, n, 5e-5) for n in radii]
+    R = np.array([r for r, _ in rows])
+    p = np.array([q for _, q in rows])
+    ratio = p / (SIGMA / R)
+    assert np.all(np.abs(ratio - 1) < 0.05), ratio
+    x = 1 / R
+    assert float(x @ p / (x @ x)) == pytest.approx(SIGMA, rel=0.05), ratio
+
+
+@pytest.mark.slow
+def test_mode2_period_within_five_percent_at_r_24_dx():
+    """The slow tolerance: Rayleigh's period within 5% at R/dx = 24 over two
+    periods (measured 2026-12-17: +3.8%, rms residual 0.5% of A; +4.9% at
+    R/dx = 16)."""
+    R = 1e-3
+    sc = scenes.oscillating_drop(2, R, R / 24)
+    sim = dropsph.Simulation(sc)
+    ts, qs = mode2_series(sim, 2)
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    assert rms < 0.05 * abs(A)
+    assert 2 * math.pi / w == pytest.approx(sc.meta["period"], rel=0.05)
+
+
 @pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
                    "(2D, R/dx = 12, Wendland h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). "
                    "With viscosity_model='monaghan_cleary': 14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; "
@@ -105,6 +134,19 @@ def test_mode2_decay_rate():
     ts, qs = mode2_series(sim, 3)
     w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
     assert g == pytest.approx(sc.meta["decay_rate"], rel=0.30)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="measured 2026-12-17: at R/dx = 24 the decay is 10.1 1/s against 40 1/s "
+                   "(8.4 at R/dx = 16): resolution does not close the gap, since the CSF feeds the mode "
+                   "(docs/calibration.md §7.1)")
+def test_mode2_decay_rate_within_fifteen_percent_at_r_24_dx():
+    R = 1e-3
+    sc = scenes.oscillating_drop(2, R, R / 24)
+    sim = dropsph.Simulation(sc)
+    ts, qs = mode2_series(sim, 2)
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    assert g == pytest.approx(sc.meta["decay_rate"], rel=0.15)
 
 
 def test_static_drop_stays_in_place():
