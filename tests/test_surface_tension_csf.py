@@ -92,17 +92,20 @@ def test_mode2_period(dim, n, periods):
 
 
 @pytest.mark.slow
-def test_laplace_pressure_at_four_radii_within_five_percent():
-    """The slow tolerance: 2D drops at R/dx = 8, 11, 15, 20 each within 5%
-    of sigma/R (measured 2026-12-17: 1.028, 1.006, 1.008, 1.001), and the
-    slope through the origin within 5% of sigma."""
-    radii = (8, 11, 15, 20)
-    rows = [_relax(2, n, 5e-5) for n in radii]
+@pytest.mark.parametrize("dim, radii, dx", [(2, (8, 11, 15, 20), 5e-5), (3, (6, 8, 10, 12), 1e-4)],
+                         ids=["2d", "3d"])
+def test_laplace_pressure_at_four_radii_within_five_percent(dim, radii, dx):
+    """The slow tolerance: each drop within 5% of k sigma/R (k = 1 in 2D, 2
+    in 3D), and the slope through the origin within 5% of sigma. Measured
+    2026-12-17: 1.028, 1.006, 1.008, 1.001 (2D); 1.049, 1.018, 1.007,
+    1.002 (3D)."""
+    k = 1 if dim == 2 else 2
+    rows = [_relax(dim, n, dx) for n in radii]
     R = np.array([r for r, _ in rows])
     p = np.array([q for _, q in rows])
-    ratio = p / (SIGMA / R)
+    ratio = p / (k * SIGMA / R)
     assert np.all(np.abs(ratio - 1) < 0.05), ratio
-    x = 1 / R
+    x = k / R
     assert float(x @ p / (x @ x)) == pytest.approx(SIGMA, rel=0.05), ratio
 
 
