@@ -29,7 +29,9 @@ from typing import Any, Callable, Dict, List, Tuple
 import numpy as np
 
 #: Configurations: Physics overrides (and a kernel) applied on top of each
-#: case's own defaults. "riemann" is the baseline the others modify.
+#: case's own defaults. "riemann" is the baseline the others modify; the
+#: configurations that name no integrator run the default one, and
+#: "/kdk" and "/pec" name one of the other two, side by side.
 CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann": dict(formulation="riemann", riemann_limiter=True),
     "riemann-full": dict(formulation="riemann", riemann_limiter=False),
@@ -39,6 +41,9 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann+xsph": dict(formulation="riemann", xsph=0.3),
     "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
     "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
+    "riemann/pec": dict(formulation="riemann", integrator="pec"),
+    "classic/kdk": dict(formulation="classic", integrator="kdk"),
+    "classic/pec": dict(formulation="classic", integrator="pec"),
 }
 
 #: Surface-tension models, each with its kernel, on top of the drop builders'
@@ -46,12 +51,15 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
 #: (the support CSF needs, docs/calibration.md §7); "iif_paper" runs at the
 #: paper's setting, cubic spline at h = 1.3 dx;
 #: "csf/cubic" isolates the kernel from the model; "csf+monaghan_cleary"
-#: changes only the viscous form, which matters for the oscillation's decay.
+#: changes only the viscous form, which matters for the oscillation's decay;
+#: "csf/kdk" and "csf/pec" change only the integrator.
 SURFACE_TENSION_CONFIGS: Dict[str, Dict[str, Any]] = {
     "csf": dict(surface_tension_model="csf"),
     "iif_paper": dict(surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3),
     "csf/cubic": dict(surface_tension_model="csf", kernel="cubic", smoothing_ratio=1.3),
     "csf+monaghan_cleary": dict(surface_tension_model="csf", viscosity_model="monaghan_cleary"),
+    "csf/kdk": dict(surface_tension_model="csf", integrator="kdk"),
+    "csf/pec": dict(surface_tension_model="csf", integrator="pec"),
 }
 
 ALL_CONFIGS: Dict[str, Dict[str, Any]] = {**CONFIGS, **SURFACE_TENSION_CONFIGS}
@@ -221,10 +229,17 @@ CASES: Dict[str, Tuple[Callable, Callable, str]] = {
 
 #: case -> the configurations it runs (keys of ``ALL_CONFIGS``).
 CASE_CONFIGS: Dict[str, List[str]] = {c: list(CONFIGS) for c in CASES}
-CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic"]
+CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic", "csf/kdk", "csf/pec"]
 CASE_CONFIGS["st_mode2"] = list(SURFACE_TENSION_CONFIGS)
 #: The surface-tension part of the study.
 SURFACE_TENSION_CASES = ["st_laplace", "st_mode2"]
+
+
+def _evaluations(sim) -> int:
+    """Rate evaluations the run made: the cost that does not depend on the
+    machine's load (two per step for the midpoint integrator, about one for
+    ``"kdk"`` and ``"pec"``)."""
+    return int(sim.timings().get("fluid_rates", (0.0, 0))[1])
 
 
 def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
@@ -245,7 +260,8 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     -------
     dict
         ``error``, ``wall_s``, ``steps``, ``particles``,
-        ``us_per_particle_step``, ``peak_rss_mb``, ``failed`` (message or ""),
+        ``us_per_particle_step``, ``evaluations`` (rate evaluations),
+        ``peak_rss_mb``, ``failed`` (message or ""),
         ``note`` (what the case adds to its error, or ""). A run stopped
         by a stability guard keeps its cost up to the stop.
     """
@@ -269,7 +285,8 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
         if isinstance(err, tuple):
             err, row["note"] = err
         row.update(error=float(err), wall_s=wall, steps=sim.steps, particles=sim.n_fluid,
-                   us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="")
+                   us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="",
+                   evaluations=_evaluations(sim))
     except Exception as exc:  # a configuration that fails is a result too
         wall = time.perf_counter() - t0
         steps = sim.steps if sim is not None else 0
@@ -313,7 +330,7 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
     """
     out.mkdir(parents=True, exist_ok=True)
     keys = ["case", "config", "level", "particles", "error", "wall_s", "us_per_particle_step", "steps",
-            "peak_rss_mb", "failed", "note"]
+            "evaluations", "peak_rss_mb", "failed", "note"]
     with open(out / "accuracy.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
@@ -323,19 +340,20 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
     lines = ["# Accuracy against cost", ""] + ([preamble, ""] if preamble else [])
     for case in dict.fromkeys(r["case"] for r in rows):
         lines += [f"**{case}**: {CASES[case][2]}", "",
-                  "| config | particles | error | wall s | us/particle-step | steps | peak MB |",
-                  "|---|---:|---:|---:|---:|---:|---:|"]
+                  "| config | particles | error | wall s | us/particle-step | steps | evaluations | peak MB |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|"]
         for r in (r for r in rows if r["case"] == case):
             note = f" ({r['note']})" if r.get("note") else ""
             if r["failed"] and r["steps"]:
                 # stopped by a guard after some steps: its cost so far is still a measurement
                 lines.append(f"| {r['config']} | {r['particles']} | failed: {r['failed'][:60]} | {r['wall_s']:.1f} | "
-                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | | {r['peak_rss_mb']:.0f} |")
             elif r["failed"]:
-                lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | |")
+                lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | | |")
             else:
                 lines.append(f"| {r['config']} | {r['particles']} | {r['error']:.3g}{note} | {r['wall_s']:.1f} | "
-                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r.get('evaluations', '')} | "
+                             f"{r['peak_rss_mb']:.0f} |")
         lines.append("")
     (out / "accuracy.md").write_text("\n".join(lines))
     import matplotlib
@@ -398,7 +416,8 @@ def run(args: argparse.Namespace) -> int:
         with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as ex:
             r = ex.submit(run_one, c, g, lv, args.threads).result()
         rows.append(r)
-        status = r["failed"] or f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step"
+        status = r["failed"] or (f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step  "
+                                 f"{r['steps']} steps  {r.get('evaluations', '')} evaluations")
         print(f"  {c:13s} {g:19s} level {lv}: {status}", flush=True)
     load1 = os.getloadavg()
     preamble = (f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s), on {os.cpu_count()} cores; "
