@@ -39,6 +39,13 @@ from .accuracy_cases import (  # noqa: F401
 )
 
 
+def _evaluations(sim: Any) -> int:
+    """Rate evaluations the run made: the cost that does not depend on the
+    machine's load (two per step for the midpoint integrator, about one for
+    ``"kdk"`` and ``"pec"``)."""
+    return int(sim.timings().get("fluid_rates", (0.0, 0))[1])
+
+
 def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     """One run in this process: error and cost.
 
@@ -57,7 +64,8 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
     -------
     dict
         ``error``, ``wall_s``, ``steps``, ``particles``,
-        ``us_per_particle_step``, ``peak_rss_mb``, ``failed`` (message or ""),
+        ``us_per_particle_step``, ``evaluations`` (rate evaluations),
+        ``peak_rss_mb``, ``failed`` (message or ""),
         ``note`` (what the case adds to its error, or ""). A run stopped
         by a stability guard keeps its cost up to the stop.
     """
@@ -81,7 +89,8 @@ def run_one(case: str, config: str, level: int, threads: int) -> Dict[str, Any]:
         if isinstance(err, tuple):
             err, row["note"] = err
         row.update(error=float(err), wall_s=wall, steps=sim.steps, particles=sim.n_fluid,
-                   us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="")
+                   us_per_particle_step=1e6 * wall / max(1, sim.steps * sim.n_fluid), failed="",
+                   evaluations=_evaluations(sim))
     except Exception as exc:  # a configuration that fails is a result too
         wall = time.perf_counter() - t0
         steps = sim.steps if sim is not None else 0
@@ -125,7 +134,7 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
     """
     out.mkdir(parents=True, exist_ok=True)
     keys = ["case", "config", "level", "particles", "error", "wall_s", "us_per_particle_step", "steps",
-            "peak_rss_mb", "failed", "note"]
+            "evaluations", "peak_rss_mb", "failed", "note"]
     with open(out / "accuracy.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
@@ -135,19 +144,20 @@ def write_outputs(rows: List[Dict[str, Any]], out: Path, preamble: str = "") -> 
     lines = ["# Accuracy against cost", ""] + ([preamble, ""] if preamble else [])
     for case in dict.fromkeys(r["case"] for r in rows):
         lines += [f"**{case}**: {CASES[case][2]}", "",
-                  "| config | particles | error | wall s | us/particle-step | steps | peak MB |",
-                  "|---|---:|---:|---:|---:|---:|---:|"]
+                  "| config | particles | error | wall s | us/particle-step | steps | evaluations | peak MB |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|"]
         for r in (r for r in rows if r["case"] == case):
             note = f" ({r['note']})" if r.get("note") else ""
             if r["failed"] and r["steps"]:
                 # stopped by a guard after some steps: its cost so far is still a measurement
                 lines.append(f"| {r['config']} | {r['particles']} | failed: {r['failed'][:60]} | {r['wall_s']:.1f} | "
-                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | | {r['peak_rss_mb']:.0f} |")
             elif r["failed"]:
-                lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | |")
+                lines.append(f"| {r['config']} | - | failed: {r['failed'][:60]} | | | | | |")
             else:
                 lines.append(f"| {r['config']} | {r['particles']} | {r['error']:.3g}{note} | {r['wall_s']:.1f} | "
-                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r['peak_rss_mb']:.0f} |")
+                             f"{r['us_per_particle_step']:.2f} | {r['steps']} | {r.get('evaluations', '')} | "
+                             f"{r['peak_rss_mb']:.0f} |")
         lines.append("")
     (out / "accuracy.md").write_text("\n".join(lines))
     import matplotlib
@@ -210,7 +220,8 @@ def run(args: argparse.Namespace) -> int:
         with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as ex:
             r = ex.submit(run_one, c, g, lv, args.threads).result()
         rows.append(r)
-        status = r["failed"] or f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step"
+        status = r["failed"] or (f"error {r['error']:.3g}  {r['wall_s']:.1f} s  {r['us_per_particle_step']:.2f} us/p-step  "
+                                 f"{r['steps']} steps  {r.get('evaluations', '')} evaluations")
         print(f"  {c:13s} {g:19s} level {lv}: {status}", flush=True)
     load1 = os.getloadavg()
     preamble = (f"{len(jobs)} runs, each in a fresh process, {args.threads} thread(s), on {os.cpu_count()} cores; "

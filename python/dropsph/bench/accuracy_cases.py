@@ -15,7 +15,9 @@ from typing import Any, Callable, Dict, List, Tuple
 import numpy as np
 
 #: Configurations: Physics overrides (and a kernel) applied on top of each
-#: case's own defaults. "riemann" is the baseline the others modify.
+#: case's own defaults. "riemann" is the baseline the others modify; the
+#: configurations that name no integrator run the default one, and
+#: "/kdk" and "/pec" name one of the other two, side by side.
 CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann": dict(formulation="riemann", riemann_limiter=True),
     "riemann-full": dict(formulation="riemann", riemann_limiter=False),
@@ -25,6 +27,9 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann+xsph": dict(formulation="riemann", xsph=0.3),
     "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
     "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
+    "riemann/pec": dict(formulation="riemann", integrator="pec"),
+    "classic/kdk": dict(formulation="classic", integrator="kdk"),
+    "classic/pec": dict(formulation="classic", integrator="pec"),
 }
 
 #: Surface-tension models, each with its kernel, on top of the drop builders'
@@ -32,12 +37,15 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
 #: (the support CSF needs, docs/calibration.md §7); "iif_paper" runs at the
 #: paper's setting, cubic spline at h = 1.3 dx;
 #: "csf/cubic" isolates the kernel from the model; "csf+monaghan_cleary"
-#: changes only the viscous form, which matters for the oscillation's decay.
+#: changes only the viscous form, which matters for the oscillation's decay;
+#: "csf/kdk" and "csf/pec" change only the integrator.
 SURFACE_TENSION_CONFIGS: Dict[str, Dict[str, Any]] = {
     "csf": dict(surface_tension_model="csf"),
     "iif_paper": dict(surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3),
     "csf/cubic": dict(surface_tension_model="csf", kernel="cubic", smoothing_ratio=1.3),
     "csf+monaghan_cleary": dict(surface_tension_model="csf", viscosity_model="monaghan_cleary"),
+    "csf/kdk": dict(surface_tension_model="csf", integrator="kdk"),
+    "csf/pec": dict(surface_tension_model="csf", integrator="pec"),
 }
 
 ALL_CONFIGS: Dict[str, Dict[str, Any]] = {**CONFIGS, **SURFACE_TENSION_CONFIGS}
@@ -207,7 +215,7 @@ CASES: Dict[str, Tuple[Callable, Callable, str]] = {
 
 #: case -> the configurations it runs (keys of ``ALL_CONFIGS``).
 CASE_CONFIGS: Dict[str, List[str]] = {c: list(CONFIGS) for c in CASES}
-CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic"]
+CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic", "csf/kdk", "csf/pec"]
 CASE_CONFIGS["st_mode2"] = list(SURFACE_TENSION_CONFIGS)
 #: The surface-tension part of the study.
 SURFACE_TENSION_CASES = ["st_laplace", "st_mode2"]
