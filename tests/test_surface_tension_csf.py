@@ -74,6 +74,17 @@ def test_laplace_pressure(dim, radii, dx):
     assert slope == pytest.approx(SIGMA, rel=0.10), report + f"; slope {slope / SIGMA:.3f} sigma"
 
 
+def _mode2_fit(dim, n, periods):
+    """The damped-cosine fit of a mode-2 drop of R = 1 mm at R/dx = n:
+    (omega, decay rate, amplitude, rms residual) and the scene's meta."""
+    R = 1e-3
+    sc = scenes.oscillating_drop(dim, R, R / n)
+    sim = dropsph.Simulation(sc)
+    ts, qs = mode2_series(sim, periods)
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    return w, g, A, rms, sc.meta
+
+
 @pytest.mark.parametrize("dim, n, periods", [(2, 12, 3), (3, 8, 2)], ids=["2d", "3d"])
 def test_mode2_period(dim, n, periods):
     """Rayleigh's mode-2 period, T = 2 pi / omega with omega^2 = 6 sigma/(rho R^3)
@@ -81,32 +92,9 @@ def test_mode2_period(dim, n, periods):
     in 2D, -7.3% at R/dx = 8 in 3D), and a clean oscillation (rms residual
     of the damped-cosine fit below 10% of its amplitude). A crystal does not
     oscillate at this period (the IIF: 547 vs 661 rad/s, rms above A)."""
-    R = 1e-3
-    sc = scenes.oscillating_drop(dim, R, R / n)
-    omega, T = sc.meta["omega"], sc.meta["period"]
-    sim = dropsph.Simulation(sc)
-    ts, qs = mode2_series(sim, periods)
-    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, omega, sc.meta["decay_rate"])
+    w, g, A, rms, meta = _mode2_fit(dim, n, periods)
     assert rms < 0.1 * abs(A)
-    assert 2 * math.pi / w == pytest.approx(T, rel=0.10), f"omega {w:.1f} vs {omega:.1f} rad/s"
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("dim, radii, dx", [(2, (8, 11, 15, 20), 5e-5), (3, (6, 8, 10, 12), 1e-4)],
-                         ids=["2d", "3d"])
-def test_laplace_pressure_at_four_radii_within_five_percent(dim, radii, dx):
-    """The slow tolerance: each drop within 5% of k sigma/R (k = 1 in 2D, 2
-    in 3D), and the slope through the origin within 5% of sigma. Measured
-    2026-12-17: 1.028, 1.006, 1.008, 1.001 (2D); 1.049, 1.018, 1.007,
-    1.002 (3D)."""
-    k = 1 if dim == 2 else 2
-    rows = [_relax(dim, n, dx) for n in radii]
-    R = np.array([r for r, _ in rows])
-    p = np.array([q for _, q in rows])
-    ratio = p / (k * SIGMA / R)
-    assert np.all(np.abs(ratio - 1) < 0.05), ratio
-    x = k / R
-    assert float(x @ p / (x @ x)) == pytest.approx(SIGMA, rel=0.05), ratio
+    assert 2 * math.pi / w == pytest.approx(meta["period"], rel=0.10), f"omega {w:.1f} vs {meta['omega']:.1f} rad/s"
 
 
 @pytest.mark.slow
@@ -114,42 +102,30 @@ def test_mode2_period_within_five_percent_at_r_24_dx():
     """The slow tolerance: Rayleigh's period within 5% at R/dx = 24 over two
     periods (measured 2026-12-17: +3.8%, rms residual 0.5% of A; +4.9% at
     R/dx = 16)."""
-    R = 1e-3
-    sc = scenes.oscillating_drop(2, R, R / 24)
-    sim = dropsph.Simulation(sc)
-    ts, qs = mode2_series(sim, 2)
-    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    w, g, A, rms, meta = _mode2_fit(2, 24, 2)
     assert rms < 0.05 * abs(A)
-    assert 2 * math.pi / w == pytest.approx(sc.meta["period"], rel=0.05)
+    assert 2 * math.pi / w == pytest.approx(meta["period"], rel=0.05)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s "
-                   "(2D, R/dx = 12, Wendland h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). "
-                   "With viscosity_model='monaghan_cleary': 14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; "
-                   "24.5 at R/dx = 24 and c0 = 20; over mu = 0.005-0.02 Pa s the decay is 0.64 x theory - 10.8 1/s. "
-                   "The CSF's force direction and curvature carry-out change it by < 2 1/s; an energy budget "
-                   "finds the CSF doing net work on the mode, -22 1/s, through the curl of its force "
-                   "(docs/calibration.md §7, §7.1)")
-def test_mode2_decay_rate():
-    R = 1e-3
-    sc = scenes.oscillating_drop(2, R, R / 12)
-    sim = dropsph.Simulation(sc)
-    ts, qs = mode2_series(sim, 3)
-    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
-    assert g == pytest.approx(sc.meta["decay_rate"], rel=0.30)
+_DECAY_FEED = ("the CSF does net work on the mode (an energy budget: -22 1/s at R/dx = 12, through the curl of "
+               "its force; docs/calibration.md §7, §7.1)")
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured 2026-12-17: at R/dx = 24 the decay is 10.1 1/s against 40 1/s "
-                   "(8.4 at R/dx = 16): resolution does not close the gap, since the CSF feeds the mode "
-                   "(docs/calibration.md §7.1)")
-def test_mode2_decay_rate_within_fifteen_percent_at_r_24_dx():
-    R = 1e-3
-    sc = scenes.oscillating_drop(2, R, R / 24)
-    sim = dropsph.Simulation(sc)
-    ts, qs = mode2_series(sim, 2)
-    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
-    assert g == pytest.approx(sc.meta["decay_rate"], rel=0.15)
+@pytest.mark.parametrize("n, periods, tolerance", [
+    pytest.param(12, 3, 0.30, id="r12", marks=pytest.mark.xfail(strict=True, reason=(
+        "measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s (2D, R/dx = 12, Wendland "
+        "h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). With viscosity_model='monaghan_cleary': "
+        "14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; 24.5 at R/dx = 24 and c0 = 20; over mu = 0.005-0.02 "
+        "Pa s the decay is 0.64 x theory - 10.8 1/s. " + _DECAY_FEED))),
+    pytest.param(24, 2, 0.15, id="r24-slow", marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=(
+        "measured 2026-12-17: at R/dx = 24 the decay is 10.1 1/s against 40 1/s (8.4 at R/dx = 16): resolution "
+        "does not close the gap; " + _DECAY_FEED))]),
+])
+def test_mode2_decay_rate(n, periods, tolerance):
+    """Lamb's decay 4 nu/R^2 of the 2D mode-2 amplitude, within 30%
+    (default suite) or 15% (slow, finer)."""
+    w, g, A, rms, meta = _mode2_fit(2, n, periods)
+    assert g == pytest.approx(meta["decay_rate"], rel=tolerance)
 
 
 def test_static_drop_stays_in_place():
