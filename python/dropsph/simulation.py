@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from . import _core
-from .checkpoint import CheckpointError
 from .recording import Recording
 from .scene import Scene
 

@@ -90,7 +90,7 @@ impl Scheme {
                             hazard: "calibration",
                             step: 0,
                             message: format!(
-                                "surface_tension_model 'iif_paper' has no calibration for kernel '{}', {}D,                                  h/dx = {}; using the mean-field strength (docs/calibration.md)",
+                                "surface_tension_model 'iif_paper' has no calibration for kernel '{}', {}D, h/dx = {}; using the mean-field strength (docs/calibration.md)",
                                 scene.kernel.name(),
                                 D,
                                 scene.smoothing_ratio

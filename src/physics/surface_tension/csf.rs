@@ -16,8 +16,8 @@
 //! 2. [`CsfCurvatureForcePass`]: the curvature kappa_i = div n^ over
 //!    neighbours with a reliable normal, by the renormalised divergence of
 //!    Adami, Hu & Adams 2010 restricted to the surface's tangent plane:
-//!    kappa_i = (D-1) sum_j (n^_j - n^_i).grad_i W_ij V_j
-//!              / sum_j V_j r_ij |grad_i W_ij| (1 - (e_ij.n^_i)^2).
+//!    `kappa_i = (D-1) sum_j (n^_j - n^_i).grad_i W_ij V_j
+//!    / sum_j V_j r_ij |grad_i W_ij| (1 - (e_ij.n^_i)^2)`.
 //!    The neighbours with a reliable normal form a band a few rows thick
 //!    along the surface, so Adami's isotropic denominator
 //!    D sum_j V_j r_ij |grad W| overweights the tangential derivative by up
