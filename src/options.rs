@@ -96,14 +96,15 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
         ),
     spec("background_pressure", SignedFloat, Value::Float(0.0), "Pa")
         .doc("Pressure added to the EOS (Taylor-Green only)."),
-    spec("integrator", Choice(&["midpoint", "kdk", "pec"]), Value::Choice("midpoint"), "")
-        .doc("Time integrator: midpoint predictor-corrector, kick-drift-kick or predict-evaluate-correct.")
+    spec("integrator", Choice(&["midpoint", "kdk", "pec"]), Value::Choice("pec"), "")
+        .doc("Time integrator: predict-evaluate-correct (one evaluation per step), midpoint predictor-corrector or kick-drift-kick.")
         .details(
-            "``\"midpoint\"``: explicit midpoint predictor-corrector (two rate evaluations per step, \
-             docs/theory.md §9); ``\"kdk\"``: kick-drift-kick velocity Verlet (one evaluation per step; \
-             unstable with the classic formulation at cfl 0.25, measured); ``\"pec\"``: PySPH-style \
-             predict-evaluate-correct (the midpoint scheme whose predictor reuses the previous mid-point \
-             rates: one evaluation per step).",
+            "``\"pec\"`` (default): PySPH-style predict-evaluate-correct, the midpoint scheme whose \
+             predictor reuses the previous mid-point rates (one evaluation per step; the midpoint's error \
+             on every accuracy case, stable to about half its cfl); ``\"midpoint\"``: explicit midpoint \
+             predictor-corrector (two rate evaluations per step, docs/theory.md §9); ``\"kdk\"``: \
+             kick-drift-kick velocity Verlet (one evaluation per step; unstable with the classic \
+             formulation at cfl 0.25, measured).",
         ),
     spec("hydrostatic_balance", Bool, Value::Bool(true), "").doc(
         "Keep the Riemann density diffusion from acting on the hydrostatic pressure gradient \

@@ -118,7 +118,7 @@ impl Default for PhysicsConfig {
             reference_speed: None,
             wall_pressure_floor: None,
             background_pressure: 0.0,
-            integrator: IntegratorKind::Midpoint,
+            integrator: IntegratorKind::PredictEvaluateCorrect,
             hydrostatic_balance: true,
             xsph_energy_consistent: false,
             far_field_radius: None,

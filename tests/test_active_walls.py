@@ -27,7 +27,9 @@ def _retried_slab():
     v = np.zeros_like(x)
     v[:, 1] = -10.5
     w = scenes.tank_walls(2, [0.0, 0.0], [24 * dx, 20 * dx], dx, scenes.wall_layers(1.3))
-    ph = Physics.preset("default", sound_speed=40.0, cfl=1.0, gravity=(0.0, 0.0))
+    # cfl 1 is beyond the pec integrator's stable range (about half the
+    # midpoint's): the midpoint makes this a retried step, not a failure
+    ph = Physics.preset("default", sound_speed=40.0, cfl=1.0, gravity=(0.0, 0.0), integrator="midpoint")
     return Scene(2, dx, x, fluid_velocities=v, wall_positions=w, physics=ph)
 
 CASES = {

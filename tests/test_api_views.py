@@ -114,8 +114,10 @@ def test_pipeline_contains_only_switched_on_passes_and_each_is_timed():
     assert "gravity" in names and "wall_state" in names
     for off in ("gradient_correction", "xsph", "shepard", "surface_tension"):
         assert off not in names, f"{off} runs although the scene does not ask for it"
+    # the midpoint integrator, whose evaluation count per step is fixed
     full = dropsph.Simulation(scenes.dam_break(dx=0.05715 / 10, gradient_correction=True, xsph=0.3,
-                                               shepard_every=4, energy=True, viscosity=1e-3))
+                                               shepard_every=4, energy=True, viscosity=1e-3,
+                                               integrator="midpoint"))
     names = [n for n, _ in full.passes()]
     for on in ("gradient_correction", "xsph", "shepard"):
         assert on in names, f"{on}: no separate pass in {names}"

@@ -86,9 +86,9 @@ def report(res: Dict[str, Any], command: str, quick: bool, threads: int, commit:
         ok = None if r["ratio"] is None else r["ratio"] >= goal
         return f"| {name} | {cell} | {load} | ≥ {goal:g}× | {_met(ok)} |"
 
-    lines.append(peer_row(mid, f"peer dam break ({mid['n']} particles to t = {mid['t_end']:.3g} s), default "
-                               "integrator (midpoint), PySPH/dropsph time", 3))
-    lines.append(peer_row(pec, "same case, `integrator=\"pec\"`", 5))
+    lines.append(peer_row(mid, f"peer dam break ({mid['n']} particles to t = {mid['t_end']:.3g} s), "
+                               "`integrator=\"midpoint\"` (two evaluations per step), PySPH/dropsph time", 3))
+    lines.append(peer_row(pec, "same case, the default `integrator=\"pec\"`", 5))
     t2 = f"t* = {p2['t_star']:g}"
     lines.append(f"| 2D paper case, We 483, D/dx {p2['resolution']} ({p2['n']} particles): stepping to {t2} | "
                  f"{p2['seconds']:.1f} s ({p2['steps']} steps) | {p2['load']} | < 18 s | "
