@@ -163,7 +163,8 @@ class Simulation(Recording):
                 taken += n
                 if bar is not None:
                     bar.clock = clock()
-                    bar.update((self.time - t0) / scale)
+                    # the sum of the steps can pass the total by a rounding
+                    bar.update(min((self.time - t0) / scale, max(bar.total - bar.n, 0.0)))
                 if n == 0:
                     break
         finally:
