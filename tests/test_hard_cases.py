@@ -62,9 +62,10 @@ def test_fast_impacts_to_t3_long(case):
 
 
 def _energy_cell(res, name):
-    # measured with the defaults (XSPH 0.3), energy change at t* = 3 in % of
-    # the impact kinetic energy (docs/validation.md)
-    gains = {(24, "we2000"): "+18.6", (40, "we2000"): "+2.7", (60, "we2000"): "+4.2", (60, "10m/s"): "+1.7"}
+    # measured with the defaults (XSPH 0.3, the pec integrator), energy change
+    # at t* = 3 in % of the impact kinetic energy (docs/validation.md); the
+    # cells that hold: +0.21/+0.06 (D/dx 16), +0.87/+0.29 (24), +0.80 (40, 10 m/s)
+    gains = {(40, "we2000"): "+2.37", (60, "we2000"): "+4.08", (60, "10m/s"): "+1.57"}
     marks = [] if res == 16 else [pytest.mark.slow]
     if (res, name) in gains:
         marks.append(pytest.mark.xfail(strict=True, reason=(
