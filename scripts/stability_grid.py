@@ -16,8 +16,9 @@ the three presets of :meth:`dropsph.Physics.preset` with the case's own
 physical parameters (dam break: the builder's c0 and, as its docstring asks
 of a preset, ``shifting=2``; impact: sigma, mu, contact angle, c0, no-slip
 wall, far-field radius and the wall pressure floor of the builder).
-Kernels: cubic spline at h = 1.3 dx (the builders' default) and Wendland
-C2 at h = 1.6 dx (the drop builders' Wendland setting).
+Kernels: cubic spline and Wendland C2, both at the two builders' default
+h = 1.3 dx (``kernel="wendland"`` alone; the IIF strength is calibrated
+there, not at the 1.6 dx of the static drop builders).
 
 Usage::
 
@@ -44,8 +45,9 @@ from typing import Any, Dict, List, Optional, Tuple
 import dropsph
 from dropsph import DivergenceError, Physics, Simulation, StabilityError, StabilityWarning, scenes
 
-#: Kernels and their smoothing ratio h/dx.
-KERNELS: Dict[str, float] = {"cubic": 1.3, "wendland": 1.6}
+#: Kernels and their smoothing ratio h/dx (the dam-break and impact
+#: builders' default for both).
+KERNELS: Dict[str, float] = {"cubic": 1.3, "wendland": 1.3}
 
 #: Dam break: column a x 2a in a tank 5a long, a = 0.1 m.
 DAM_A = 0.1
