@@ -33,7 +33,8 @@ GRID = _grid()
 #: Cells that fail today: (config, kernel, case, N) -> the measured error
 #: (2026-12-17, ``python scripts/stability_grid.py``; docs/validation.md).
 _CLASSIC_IMPACT = ("classic preset on the impact (no artificial pressure, CSF, no XSPH/Shepard/gradient "
-                   "correction): StabilityError, particle clumping below 0.1 dx in the lowest particle layers on the wall (tensile instability), ")
+                   "correction): StabilityError, particle clumping below 0.1 dx in the lowest particle "
+                   "layers on the wall (tensile instability), ")
 KNOWN_FAILURES: dict = {
     ("preset:classic", "cubic", "impact", 20): _CLASSIC_IMPACT + "step 479, t* = 0.144 (measured)",
     ("preset:classic", "wendland", "impact", 20): _CLASSIC_IMPACT + "step 938, t* = 0.407 (measured)",
@@ -78,7 +79,8 @@ def _param(cell, *marks):
 
 def _check(config, kernel, case, n):
     row = GRID.run_cell(config, kernel, case, n)
-    assert row["outcome"] == "ok", f"{config}/{kernel}/{case}/{n}: {row['outcome']} at {row['reached']} (of {row['t_end']})"
+    assert row["outcome"] == "ok", (
+        f"{config}/{kernel}/{case}/{n}: {row['outcome']} at {row['reached']} (of {row['t_end']})")
     assert row["reached"] >= row["t_end"] - 1e-3, row
 
 
