@@ -46,9 +46,9 @@ KNOWN_FAILURES: dict = {
 }
 
 #: The default suite's cells, N = 20: a few cheap passing ones of each case
-#: (6-35 s each on two shared cores, 125 s together at load 10 on
-#: 2026-12-17) and the two impacts that fail within 1000 steps; the rest of
-#: the grid is in the slow part.
+#: and the two impacts that fail within 1000 steps (2026-12-17, 2 shared
+#: cores at load 9.6: 12-19 s per passing cell, 1.4 s per failing one, 76 s
+#: in all); the rest of the grid is in the slow part.
 QUICK = [
     ("builder", "cubic", "dam_break", 20),
     ("preset:classic", "cubic", "dam_break", 20),
