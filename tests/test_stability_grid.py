@@ -33,16 +33,23 @@ GRID = _grid()
 #: Cells that fail today: (config, kernel, case, N) -> the measured error
 #: (2026-12-17, ``python scripts/stability_grid.py``; docs/validation.md).
 _CLASSIC_IMPACT = ("classic preset on the impact (no artificial pressure, CSF, no XSPH/Shepard/gradient "
-                   "correction): StabilityError, particle clumping below 0.1 dx in the lowest particle "
-                   "layers on the wall (tensile instability), ")
+                   "correction): StabilityError, particle clumping below 0.1 dx (at D/dx = 20 in the "
+                   "lowest particle layers on the wall: tensile instability), ")
+_DEFAULT_IMPACT = "default preset on the impact (CSF instead of the builder's IIF): StabilityError, "
 KNOWN_FAILURES: dict = {
     ("preset:classic", "cubic", "impact", 20): _CLASSIC_IMPACT + "step 479, t* = 0.144 (measured)",
     ("preset:classic", "wendland", "impact", 20): _CLASSIC_IMPACT + "step 938, t* = 0.407 (measured)",
     ("preset:classic", "cubic", "impact", 30): _CLASSIC_IMPACT + "step 537, t* = 0.114 (measured)",
     ("preset:classic", "wendland", "impact", 30): _CLASSIC_IMPACT + "step 545, t* = 0.117 (measured)",
-    ("preset:default", "cubic", "impact", 30): (
-        "default preset on the impact (CSF instead of the builder's IIF): StabilityError, particle clumping "
-        "below 0.1 dx in the lamella far behind its tip, step 4229, t* = 1.55 (measured)"),
+    ("preset:classic", "cubic", "impact", 40): _CLASSIC_IMPACT + "step 569, t* = 0.093 (measured)",
+    ("preset:classic", "wendland", "impact", 40): _CLASSIC_IMPACT + "step 569, t* = 0.093 (measured)",
+    ("preset:default", "cubic", "impact", 30): _DEFAULT_IMPACT + "particle clumping below 0.1 dx in the lamella, "
+                                               "step 4229, t* = 1.55 (measured)",
+    ("preset:default", "cubic", "impact", 40): _DEFAULT_IMPACT + "particle clumping below 0.1 dx, step 2428, "
+                                               "t* = 0.63 (measured)",
+    ("preset:default", "wendland", "impact", 40): _DEFAULT_IMPACT + "wall penetration (a fluid particle 0.5 dx "
+                                                  "below the wall) at step 4494, t* = 1.23, after pairs down to "
+                                                  "0.171 dx (measured)",
 }
 
 #: The default suite's cells, N = 20: a few cheap passing ones of each case
