@@ -80,7 +80,7 @@ SLOW = [
 def _param(cell, *marks):
     reason = KNOWN_FAILURES.get(cell)
     if reason is not None:
-        marks = marks + (pytest.mark.xfail(strict=True, reason=reason),)
+        marks = marks + (pytest.mark.xfail(strict=True, raises=AssertionError, reason=reason),)
     return pytest.param(*cell, marks=marks, id="-".join(str(c) for c in cell))
 
 
