@@ -54,8 +54,8 @@ KNOWN_FAILURES: dict = {
 
 #: The default suite's cells, N = 20: a few cheap passing ones of each case
 #: and the two impacts that fail within 1000 steps (2026-12-17, 2 shared
-#: cores at load 9.6: 12-19 s per passing cell, 1.4 s per failing one, 76 s
-#: in all); the rest of the grid is in the slow part.
+#: cores: 26 s in all at load 2.6, 76 s at load 9.6, 12-19 s per passing
+#: cell there); the rest of the grid is in the slow part.
 QUICK = [
     ("builder", "cubic", "dam_break", 20),
     ("preset:classic", "cubic", "dam_break", 20),
