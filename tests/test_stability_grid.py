@@ -47,9 +47,9 @@ KNOWN_FAILURES: dict = {
                                                "step 4229, t* = 1.55 (measured)",
     ("preset:default", "cubic", "impact", 40): _DEFAULT_IMPACT + "particle clumping below 0.1 dx, step 2428, "
                                                "t* = 0.63 (measured)",
-    ("preset:default", "wendland", "impact", 40): _DEFAULT_IMPACT + "wall penetration (a fluid particle 0.5 dx "
-                                                  "below the wall) at step 4494, t* = 1.23, after pairs down to "
-                                                  "0.171 dx (measured)",
+    # ("preset:default", "wendland", "impact", 40) stopped by wall penetration at t* = 1.23 with the
+    # midpoint integrator; with the pec default it runs to t* = 3 (2026-12-17): the lamella's pairing
+    # is marginal, where and when it closes follows the step sequence (docs/validation.md §8)
 }
 
 #: The default suite's cells, N = 20: a few cheap passing ones of each case
