@@ -72,7 +72,7 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
     spec("surface_tension", Float, Value::None, "N/m")
         .optional()
         .doc("Physical surface tension sigma; None = off (no surface pass, no surface fields)."),
-    spec("surface_tension_model", Choice(&["csf", "iif_paper"]), Value::Choice("csf"), "")
+    spec("surface_tension_model", Choice(&["csf", "iif_paper", "surface_energy"]), Value::Choice("csf"), "")
         .doc("How sigma acts: continuum surface force (default) or the paper's pairwise force.")
         .details(
             "``\"csf\"``: continuum surface force for a free surface (colour-gradient normal, \
@@ -80,7 +80,10 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
              at the wall); it obeys Laplace's law and oscillates at Rayleigh's period. ``\"iif_paper\"``: \
              the paper's pairwise force (eq. 16) at range 2h with its mean-field strength, kept to \
              reproduce the paper; its drops behave as a crystal (negative Laplace slope, no oscillation; \
-             docs/calibration.md).",
+             docs/calibration.md). ``\"surface_energy\"``: the exact gradient of a colour-deficit \
+             surface energy whose flat-surface cost is measured on the scene's own lattice and kernel, with \
+             ``tensile_correction`` as its short-range repulsion (docs/theory.md §7.7; a trial model, \
+             docs/calibration.md §7.2).",
         ),
     spec("contact_angle", Float, Value::Float(90.0), "degree").doc("Equilibrium contact angle."),
     spec("reference_speed", Float, Value::None, "m/s")

@@ -21,7 +21,7 @@ use crate::physics::riemann::{ClassicFlux, Flux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
-    IifPass, SurfaceTensionModel,
+    IifPass, SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
 };
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
@@ -42,6 +42,7 @@ pub struct Switches {
     /// The IIF pair force (its strength s_ff is positive).
     pub iif: bool,
     pub csf: Option<CsfParams>,
+    pub surface_energy: Option<SurfaceEnergyParams>,
     /// The energy-consistent XSPH force (XSPH with the IIF).
     pub xsph_force: bool,
     /// The wall floor's lift is taken back out by the fluid-wall pairs (the
@@ -105,6 +106,10 @@ impl Scheme {
             _ => (0.0, 0.0),
         };
         let csf = (model == Some(SurfaceTensionModel::Csf)).then(|| CsfParams::new(sigma, ph.contact_angle));
+        let surface_energy = (model == Some(SurfaceTensionModel::SurfaceEnergy)).then(|| {
+            let kernel = crate::numerics::kernel::Kernel::new(scene.kernel, scene.h(), D);
+            SurfaceEnergyParams::new(sigma, ph.contact_angle, ph.tensile_correction, &kernel, scene.dx, D)
+        });
         let hydrostatic_balance = ph.hydrostatic_balance && gravity.norm() > 0.0;
         let no_slip_velocity = visc && has_walls && ph.wall_slip == WallSlip::NoSlip;
         // what the wall floor lifts is taken back out where it is the
@@ -120,6 +125,7 @@ impl Scheme {
             gravity: gravity.norm() > 0.0,
             iif: s_ff > 0.0,
             csf,
+            surface_energy,
             xsph_force,
             floor_lift,
         };
@@ -210,6 +216,9 @@ fn rate_passes<const D: usize, F: Flux<D> + 'static>(
     if let Some(params) = sw.csf {
         passes.push(Box::new(CsfNormalPass { params }));
         passes.push(Box::new(CsfCurvatureForcePass { params }));
+    }
+    if let Some(params) = sw.surface_energy {
+        passes.push(Box::new(SurfaceEnergyPass::new(params)));
     }
     if ph.xsph > 0.0 {
         passes.push(Box::new(XsphPass::new(flux)));
@@ -341,6 +350,7 @@ mod tests {
             gravity: true,
             iif: true,
             csf: Some(CsfParams::new(0.07, 90.0)),
+            surface_energy: None,
             xsph_force: true,
             floor_lift: true,
         };
