@@ -425,19 +425,3 @@ mod tests {
         }
     }
 }
-#[cfg(test)]
-mod print_params {
-    use super::*;
-    use crate::numerics::kernel::KernelKind;
-    #[test]
-    fn print() {
-        for (k, r) in [(KernelKind::WendlandC2, 1.6), (KernelKind::CubicSpline, 1.3), (KernelKind::WendlandC2, 2.0)] {
-            for dim in [2, 3] {
-                let dx = 1e-4;
-                let kernel = Kernel::new(k, r * dx, dim);
-                let p = SurfaceEnergyParams::new(0.0728, 90.0, 0.0, &kernel, dx, dim);
-                println!("{k:?} {r} {dim}D: c_ref {} l/dx {} sigma/l {}", p.c_ref, p.l / dx, 0.0728 / p.l);
-            }
-        }
-    }
-}
