@@ -13,6 +13,12 @@ mode's energy there). Negative is energy fed into the oscillation; a force
 that is the gradient of a function of the shape alone would give zero.
 
     nice -n 5 python scripts/mode2_surface_energy_work.py --set sound_speed=40 --set tensile_correction=0.5
+    nice -n 5 python scripts/mode2_surface_energy_work.py --relax 5 --set sound_speed=40 --set tensile_correction=0.5
+
+With --relax TAU the drop first relaxes at rest for TAU capillary times
+(the ring packing is far from the energy's minimum), then gets the mode-2
+flow of `scenes.oscillating_drop` about its centre of mass; the times are
+then counted from that moment, and a damped cosine is fitted to q.
 """
 
 from __future__ import annotations
@@ -26,7 +32,7 @@ from scipy.spatial import cKDTree
 
 import dropsph
 from dropsph import scenes
-from dropsph.analysis import mode2_deformation
+from dropsph.analysis import fit_damped_cosine, mode2_deformation
 
 SIGMA = 0.0728
 
@@ -78,6 +84,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=12, help="R/dx")
     ap.add_argument("--periods", type=float, default=3.0)
+    ap.add_argument("--relax", type=float, default=0.0, help="capillary times at rest first")
     ap.add_argument("--set", action="append", default=[], help="Physics option key=value")
     a = ap.parse_args()
     opts = dict(viscosity_model="monaghan_cleary")
@@ -98,19 +105,40 @@ def main():
     V = np.asarray(sim.masses)[:nf] / 1000.0
     T = sc.meta["period"]
     steps_per_period = 400
+    t0 = 0.0
+    if a.relax > 0:
+        v_mode = np.asarray(sim.velocities)[:nf].copy()
+        sim.set_velocities(np.zeros_like(v_mode))
+        sim.run(a.relax * math.sqrt(1000.0 * R**3 / SIGMA))
+        x = np.asarray(sim.positions)[:nf]
+        xc = x - (V[:, None] * x).sum(axis=0) / V.sum()
+        V0 = sc.meta["amplitude"]
+        sim.set_velocities(np.stack([V0 * xc[:, 0] / R, -V0 * xc[:, 1] / R], axis=1))
+        t0 = sim.time
+        print(f"relaxed for {a.relax} tau_cap: E_s = {surface_energy(x, V, h, c_ref, l, inv_w_dx, eps) * 1e6:.2f} uJ/m "
+              f"({surface_energy(x, V, h, c_ref, l, inv_w_dx, eps) / (2 * math.pi * R * SIGMA):.3f} of 2 pi R sigma), "
+              f"closest pair {sim.diagnostics()['min_pair_distance_dx']:.3f} dx")
 
     def state():
         x = np.asarray(sim.positions)[:nf]
-        return mode2_deformation(sim), surface_energy(x, V, h, c_ref, l, inv_w_dx, eps), sim.kinetic_energy(), sim.time
+        return mode2_deformation(sim), surface_energy(x, V, h, c_ref, l, inv_w_dx, eps), sim.kinetic_energy(), sim.time - t0
 
     prev = state()
-    crossings = []
+    crossings, series = [], [prev]
+    dmin = math.inf
     for k in range(1, int(a.periods * steps_per_period) + 1):
-        sim.run(k * T / steps_per_period)
+        sim.run(t0 + k * T / steps_per_period)
         cur = state()
+        series.append(cur)
+        dmin = min(dmin, sim.diagnostics()["min_pair_distance_dx"])
         if prev[0] * cur[0] < 0:
             crossings.append(cur)
         prev = cur
+    ts = np.array([s[3] for s in series])
+    qs = np.array([s[0] for s in series])
+    w, g, A, phi, c, rms = fit_damped_cosine(ts, qs, sc.meta["omega"], sc.meta["decay_rate"])
+    print(f"fit: omega {w:.1f} vs {sc.meta['omega']:.1f} rad/s, decay {g:.1f} vs {sc.meta['decay_rate']:.1f} 1/s, "
+          f"rms {rms / abs(A):.3f} A; closest pair {dmin:.3f} dx")
     print(f"c_ref {c_ref:.5f}, l {l / (R / a.n):.4f} dx, options {opts}")
     print("crossing t/T, E_s (uJ/m), KE (uJ/m)")
     for q, e, ke, t in crossings:

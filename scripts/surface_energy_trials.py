@@ -101,9 +101,42 @@ def mode2(n, opts, periods=3.0):
     return w, g
 
 
+def lattice_tension(ratio=1.6, rows=12):
+    """The flat lattice surface (2D, Wendland, h = ratio dx, no repulsion):
+    energy per area (1 by the choice of l) and the surface stress
+    d(E/A0)/de for a tangential stretch (1 + e) of the fixed particles, at
+    constant area (rows 1/(1 + e) apart) and with the rows held, in units of
+    sigma. A liquid surface has the stress sigma."""
+    dx = 1.0
+    h = ratio * dx
+
+    def W(r):
+        q = r / h
+        return np.where(q < 2, 7 / (4 * math.pi * h * h) * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
+
+    i = np.arange(-20, 21)
+    X, Y = np.meshgrid(i * dx, i * dx)
+    c_ref = dx * dx * W(np.hypot(X, Y)).sum()
+
+    def energy(e, keep_area):
+        dxt = dx * (1 + e)
+        dxn = dx / (1 + e) if keep_area else dx
+        ys = -(np.arange(rows) + 0.5) * dxn
+        X, Y = np.meshgrid(i * dxt, ys, indexing="ij")
+        c = np.array([dx * dx * W(np.hypot(X, Y - y)).sum() for y in ys])
+        return dx * dx * ((c_ref - c) ** 2).sum()
+
+    l = energy(0.0, True) / dx
+    de = 1e-4
+    for keep_area in (True, False):
+        stress = (energy(de, keep_area) - energy(-de, keep_area)) / (2 * de) / dx / l
+        print(f"lattice h = {ratio} dx, stretch {'at constant area' if keep_area else 'with the rows held'}: "
+              f"energy per area 1.000 sigma, surface stress {stress:.3f} sigma")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["static", "mode2", "laplace"])
+    ap.add_argument("case", choices=["static", "mode2", "laplace", "lattice"])
     ap.add_argument("--n", type=int, default=10, help="R/dx")
     ap.add_argument("--tau", type=float, default=10.0, help="static: capillary times")
     ap.add_argument("--periods", type=float, default=3.0)
@@ -111,7 +144,9 @@ def main():
     a = ap.parse_args()
     opts = _options(a.set)
     warnings.simplefilter("ignore")
-    if a.case == "static":
+    if a.case == "lattice":
+        lattice_tension()
+    elif a.case == "static":
         static(a.n, opts, a.tau)
     elif a.case == "mode2":
         mode2(a.n, opts, a.periods)

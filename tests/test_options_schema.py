@@ -107,7 +107,7 @@ def test_the_docstring_table_follows_the_table():
             assert typ.endswith(f"[{o['unit']}]"), name
         if o["kind"] == "choice":
             assert all(f'"{c}"' in typ for c in o["choices"]), name
-    assert 'surface_tension_model : {"csf", "iif_paper"}' in doc
+    assert 'surface_tension_model : {"csf", "iif_paper", "surface_energy"}' in doc
 
 
 def stub_tree():
@@ -230,7 +230,7 @@ def test_messages_are_unchanged():
     cases = [
         (dict(formulation="sph"), SceneError, "formulation: must be one of ('riemann', 'classic'), got 'sph'"),
         (dict(surface_tension_model="iif"), SceneError,
-         "surface_tension_model: must be one of ('csf', 'iif_paper'), got 'iif'"),
+         "surface_tension_model: must be one of ('csf', 'iif_paper', 'surface_energy'), got 'iif'"),
         (dict(energy=1), TypeError, "energy: must be a bool, got int"),
         (dict(shepard_every=2.0), TypeError, "shepard_every: must be an int number of steps, got float"),
         (dict(shepard_every=-3), SceneError, "shepard_every: must be >= 0, got -3"),

@@ -125,7 +125,7 @@ class _PhysicsDict(TypedDict, total=False):
     sound_speed: Optional[float]
     cfl: Optional[float]
     surface_tension: Optional[float]
-    surface_tension_model: Optional[Literal["csf", "iif_paper"]]
+    surface_tension_model: Optional[Literal["csf", "iif_paper", "surface_energy"]]
     contact_angle: Optional[float]
     reference_speed: Optional[float]
     wall_pressure_floor: Optional[float]
