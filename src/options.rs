@@ -73,7 +73,7 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
         .optional()
         .doc("Physical surface tension sigma; None = off (no surface pass, no surface fields)."),
     spec("surface_tension_model", Choice(&["csf", "iif_paper", "surface_energy"]), Value::Choice("csf"), "")
-        .doc("How sigma acts: continuum surface force (default) or the paper's pairwise force.")
+        .doc("How sigma acts: continuum surface force (default), the paper's pairwise force, or a trial surface energy.")
         .details(
             "``\"csf\"``: continuum surface force for a free surface (colour-gradient normal, \
              reproducing-divergence curvature, force -sigma kappa n, contact angle imposed on the normal \
