@@ -31,39 +31,26 @@ def _grid():
 GRID = _grid()
 
 #: Cells that fail today: (config, kernel, case, N) -> the measured error
-#: (2026-12-17, ``python scripts/stability_grid.py``; docs/validation.md).
-_CLASSIC_IMPACT = ("classic preset on the impact (no artificial pressure, CSF, no XSPH/Shepard/gradient "
-                   "correction): StabilityError, particle clumping below 0.1 dx (at D/dx = 20 in the "
-                   "lowest particle layers on the wall: tensile instability), ")
-_DEFAULT_IMPACT = "default preset on the impact (CSF instead of the builder's IIF): StabilityError, "
-KNOWN_FAILURES: dict = {
-    ("preset:classic", "cubic", "impact", 20): _CLASSIC_IMPACT + "step 479, t* = 0.144 (measured)",
-    ("preset:classic", "wendland", "impact", 20): _CLASSIC_IMPACT + "step 938, t* = 0.407 (measured)",
-    ("preset:classic", "cubic", "impact", 30): _CLASSIC_IMPACT + "step 537, t* = 0.114 (measured)",
-    ("preset:classic", "wendland", "impact", 30): _CLASSIC_IMPACT + "step 545, t* = 0.117 (measured)",
-    ("preset:classic", "cubic", "impact", 40): _CLASSIC_IMPACT + "step 569, t* = 0.093 (measured)",
-    ("preset:classic", "wendland", "impact", 40): _CLASSIC_IMPACT + "step 569, t* = 0.093 (measured)",
-    ("preset:default", "cubic", "impact", 30): _DEFAULT_IMPACT + "particle clumping below 0.1 dx in the lamella, "
-                                               "step 4229, t* = 1.55 (measured)",
-    ("preset:default", "cubic", "impact", 40): _DEFAULT_IMPACT + "particle clumping below 0.1 dx, step 2428, "
-                                               "t* = 0.63 (measured)",
-    # ("preset:default", "wendland", "impact", 40) stopped by wall penetration at t* = 1.23 with the
-    # midpoint integrator; with the pec default it runs to t* = 3 (2026-12-17): the lamella's pairing
-    # is marginal, where and when it closes follows the step sequence (docs/validation.md §8)
-}
+#: (``python scripts/stability_grid.py``; docs/validation.md §8). None since
+#: the ``"classic"`` preset has the artificial pressure and particle shifting
+#: and the ``"default"`` preset shifting with CSF (re-measured 2026-12-17).
+KNOWN_FAILURES: dict = {}
 
-#: The default suite's cells, N = 20: a few cheap passing ones of each case
-#: and the two impacts that fail within 1000 steps (2026-12-17, 2 shared
-#: cores: 26 s in all at load 2.6, 76 s at load 9.6, 12-19 s per passing
-#: cell there); the rest of the grid is in the slow part.
+#: The default suite's cells, N = 20, cubic spline (whose pairing is the
+#: closer one): every preset on both cases, the builder on the dam break and
+#: two corrections switched off on the impact (2026-12-17, 2 shared cores:
+#: 3-16 s per impact cell, 7-25 s per dam break); the rest of the grid is in
+#: the slow part.
 QUICK = [
     ("builder", "cubic", "dam_break", 20),
+    ("preset:default", "cubic", "dam_break", 20),
+    ("preset:paper", "cubic", "dam_break", 20),
     ("preset:classic", "cubic", "dam_break", 20),
     ("shepard", "cubic", "impact", 20),
     ("gradient_correction", "cubic", "impact", 20),
+    ("preset:default", "cubic", "impact", 20),
     ("preset:paper", "cubic", "impact", 20),
     ("preset:classic", "cubic", "impact", 20),
-    ("preset:classic", "wendland", "impact", 20),
 ]
 
 #: The slow suite's cells: everything else of the grid.
@@ -100,3 +87,19 @@ def test_documented_configuration_runs_without_stability_error(config, kernel, c
 @pytest.mark.parametrize("config,kernel,case,n", [_param(c) for c in SLOW])
 def test_documented_configuration_runs_without_stability_error_slow(config, kernel, case, n, restore_threads):
     _check(config, kernel, case, n)
+
+
+def test_presets_carry_the_stabilisers_the_grid_needs():
+    """The presets' stabilisers that the impact cells need (docs/validation.md
+    §8): ``"classic"`` has the artificial pressure and shifting whatever the
+    scene; ``"default"`` has shifting only with CSF surface tension (its
+    measured failure), ``"paper"`` none (the paper has none)."""
+    from dropsph import Physics
+
+    classic = Physics.preset("classic")
+    assert (classic.tensile_correction, classic.shifting) == (0.2, 2.0)
+    assert Physics.preset("default").shifting == 0.0
+    assert Physics.preset("default", surface_tension=0.0728).shifting == 2.0
+    assert Physics.preset("default", surface_tension=0.0728, shifting=0.0).shifting == 0.0
+    assert Physics.preset("default", surface_tension=0.0728, surface_tension_model="iif_paper").shifting == 0.0
+    assert Physics.preset("paper", surface_tension=0.0728).shifting == 0.0

@@ -93,13 +93,37 @@ class Physics:
         * ``"default"``: Riemann SPH with the low-dissipation limiter, Morris
           viscosity of water, XSPH 0.3, Shepard every 20 steps, guarded
           gradient correction, Monaghan artificial pressure 0.2 (against
-          pairing of surface particles; not in the paper).
+          pairing of surface particles; not in the paper) and, when CSF
+          surface tension is on (``surface_tension`` > 0 with the default
+          ``surface_tension_model="csf"``), particle shifting A = 2 (Lind et
+          al. 2012; not in the paper). The artificial pressure scales with
+          |p| and vanishes where p ~ 0, and the CSF has no short-range pair
+          repulsion (the IIF has): without shifting the thin lamella of a
+          CSF drop impact pairs its particles below 0.1 dx (We 483, cubic
+          spline, D/dx = 30 and 40), which the clumping guard stops
+          (docs/validation.md §8). Without surface tension the preset has no
+          shifting (the dam break's builder asks for ``shifting=2``).
         * ``"paper"``: the paper-faithful variant: full acoustic Riemann
           solver (phi = 1) with Monaghan alpha = 0.02 (an assumption: the
           paper gives no alpha) and the paper's IIF surface tension
-          (``surface_tension_model="iif_paper"``), otherwise as ``"default"``.
-        * ``"classic"``: classical WCSPH with Monaghan alpha = 0.1 (as PySPH), no
-          corrections.
+          (``surface_tension_model="iif_paper"``), otherwise as ``"default"``
+          but without shifting (the paper has none; the IIF's pair force
+          keeps its impact lamella apart).
+        * ``"classic"``: classical WCSPH with Monaghan alpha = 0.1 (as PySPH),
+          Monaghan's artificial pressure 0.2 (Monaghan 2000) and particle
+          shifting A = 2, no other corrections. Classical WCSPH has no density
+          diffusion, so a wall impact rings at the water-hammer pressure
+          (+-200 kPa on the We 483 impact at c0 = 75 m/s) and, without the
+          artificial pressure, pairs particles in the tension (tensile
+          instability) within t* = 0.41; the artificial pressure alone still
+          clumps there with the cubic spline at D/dx = 30, and shifting holds
+          the pairs at p ~ 0 (docs/validation.md §8).
+
+        The shifting moves particles by at most 0.05 dx per step in
+        proportion to their speed, so it does not act on a fluid at rest;
+        ``shifting=0`` switches it off. The choice is made here, from the
+        options given: ``Physics.preset("default").replace(surface_tension=s)``
+        has no shifting.
 
         Parameters
         ----------
@@ -123,11 +147,15 @@ class Physics:
             "paper": dict(formulation="riemann", riemann_limiter=False, artificial_viscosity=0.02, viscosity=1e-3,
                           xsph=0.3, shepard_every=20, gradient_correction=True, tensile_correction=0.2,
                           surface_tension_model="iif_paper"),
-            "classic": dict(formulation="classic", artificial_viscosity=0.1),
+            "classic": dict(formulation="classic", artificial_viscosity=0.1, tensile_correction=0.2, shifting=2.0),
         }
         if name not in presets:
             raise SceneError(f"preset: unknown preset {name!r}; known: {', '.join(presets)}")
-        return cls(**{**presets[name], **options})
+        chosen = {**presets[name], **options}
+        if (name == "default" and "shifting" not in options and chosen.get("surface_tension")
+                and chosen.get("surface_tension_model", PHYSICS_DEFAULTS["surface_tension_model"]) == "csf"):
+            chosen["shifting"] = 2.0
+        return cls(**chosen)
 
     def replace(self, **options: Any) -> "Physics":
         """A copy with some options changed.
