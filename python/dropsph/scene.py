@@ -97,7 +97,7 @@ class Physics:
           surface tension is on (``surface_tension`` > 0 with the default
           ``surface_tension_model="csf"``), particle shifting A = 2 (Lind et
           al. 2012; not in the paper). The artificial pressure scales with
-          |p| and vanishes where p ~ 0, and the CSF has no short-range pair
+          the magnitude of p and vanishes where p ~ 0, and the CSF has no short-range pair
           repulsion (the IIF has): without shifting the thin lamella of a
           CSF drop impact pairs its particles below 0.1 dx (We 483, cubic
           spline, D/dx = 30 and 40), which the clumping guard stops
