@@ -97,12 +97,14 @@ class Physics:
           surface tension is on (``surface_tension`` > 0 with the default
           ``surface_tension_model="csf"``), particle shifting A = 2 (Lind et
           al. 2012; not in the paper). The artificial pressure scales with
-          the magnitude of p and vanishes where p ~ 0, and the CSF has no short-range pair
-          repulsion (the IIF has): without shifting the thin lamella of a
-          CSF drop impact pairs its particles below 0.1 dx (We 483, cubic
-          spline, D/dx = 30 and 40), which the clumping guard stops
-          (docs/validation.md §8). Without surface tension the preset has no
-          shifting (the dam break's builder asks for ``shifting=2``).
+          the magnitude of p and vanishes where p ~ 0, and the CSF has no
+          short-range pair repulsion (the IIF has): without shifting the thin
+          lamella of a CSF drop impact pairs its particles below 0.1 dx (We
+          483, cubic spline, D/dx = 30 and 40), which the clumping guard
+          stops (docs/validation.md §8.1). Without surface tension the
+          preset has no shifting, though the same lamella pairs then too:
+          pass ``shifting=2`` for a free-surface flow (as the dam break's
+          builder asks).
         * ``"paper"``: the paper-faithful variant: full acoustic Riemann
           solver (phi = 1) with Monaghan alpha = 0.02 (an assumption: the
           paper gives no alpha) and the paper's IIF surface tension
@@ -117,7 +119,7 @@ class Physics:
           artificial pressure, pairs particles in the tension (tensile
           instability) within t* = 0.41; the artificial pressure alone still
           clumps there with the cubic spline at D/dx = 30, and shifting holds
-          the pairs at p ~ 0 (docs/validation.md §8).
+          the pairs at p ~ 0 (docs/validation.md §8.1).
 
         The shifting moves particles by at most 0.05 dx per step in
         proportion to their speed, so it does not act on a fluid at rest;
