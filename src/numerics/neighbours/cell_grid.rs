@@ -67,7 +67,7 @@ impl<const D: usize> CellGrid<D> {
     /// Re-bin the particles `range` of `positions`.
     pub fn rebuild(&mut self, positions: &[Vector<D>], range: std::ops::Range<usize>) {
         let start = range.start;
-        // into the kept buffer: no allocation per rebuild
+        // into the kept buffer, if `release` did not free it
         let mut entries = std::mem::take(&mut self.entries);
         entries.clear();
         let this = &*self;
@@ -80,6 +80,18 @@ impl<const D: usize> CellGrid<D> {
         );
         entries.par_sort_unstable();
         self.entries = entries;
+    }
+
+    /// Free the binned entries: a grid that is rebuilt before every use
+    /// need not hold them in between (16 bytes per particle). Queries
+    /// find nothing until the next `rebuild`.
+    pub fn release(&mut self) {
+        self.entries = Vec::new();
+    }
+
+    /// Heap bytes held, for the memory accounting.
+    pub fn heap_bytes(&self) -> usize {
+        self.entries.capacity() * std::mem::size_of::<(u64, u32)>()
     }
 
     /// Append every binned particle j != `exclude` with |x - x_j| < radius.

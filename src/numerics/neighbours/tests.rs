@@ -162,3 +162,26 @@ proptest! {
         check(pos, nf, dom, r);
     }
 }
+
+/// Memory: after a build the lists keep at most 1/16 of unused index
+/// capacity and 4 bytes per row, and the fluid grid holds nothing.
+#[test]
+fn lists_hold_little_more_than_their_entries() {
+    let (nx, dx) = (60usize, 1.0);
+    let mut pos: Vec<Vector<2>> =
+        (0..nx * nx).map(|k| Vector::<2>::new((k % nx) as f64 * dx, (k / nx) as f64 * dx)).collect();
+    let nf = pos.len();
+    pos.extend((0..nx).map(|k| Vector::<2>::new(k as f64 * dx, -dx)));
+    let dom = Domain::open(Vector::<2>::repeat(-10.0));
+    let mut nl = NeighbourLists::with_skin(2.6 * dx, 0.39 * dx, dom, &pos, nf);
+    for _ in 0..3 {
+        nl.rebuild_from(&pos.clone(), nf);
+        let entries = nl.fluid_fluid.total() + nl.fluid_wall.total() + nl.wall_fluid.total();
+        let rows = nl.fluid_fluid.rows() + nl.fluid_wall.rows() + nl.wall_fluid.rows();
+        let wall_grid = (pos.len() - nf) * 16;
+        let reference = pos.len() * 16;
+        let walls = (pos.len() - nf) * 9 + 64;
+        let bound = entries * 4 * 17 / 16 + rows * 4 + wall_grid + reference + walls + 4096;
+        assert!(nl.heap_bytes() <= bound, "{} bytes held, bound {bound}", nl.heap_bytes());
+    }
+}

@@ -146,6 +146,23 @@ impl<const D: usize> NeighbourLists<D> {
                 fg.query(positions, &positions[n_fluid + active[k] as usize], r, u32::MAX, out)
             });
         }
+        // Memory: the fluid grid is rebuilt at every build and read only
+        // by it, so its entries are not kept between builds (the wall grid,
+        // built once for walls that never move, is)
+        self.fluid_grid.release();
+    }
+
+    /// Heap bytes held by the lists, the grids, the reference positions
+    /// and the wall sets, for the memory accounting.
+    pub fn heap_bytes(&self) -> usize {
+        self.fluid_fluid.heap_bytes()
+            + self.fluid_wall.heap_bytes()
+            + self.wall_fluid.heap_bytes()
+            + self.fluid_grid.heap_bytes()
+            + self.wall_grid.heap_bytes()
+            + self.reference.capacity() * std::mem::size_of::<Vector<D>>()
+            + (self.active_walls.capacity() + self.released_walls.capacity()) * 4
+            + self.wall_listed.capacity()
     }
 
     /// The active wall set of the fluid-wall lists just built, and the wall
@@ -168,9 +185,5 @@ impl<const D: usize> NeighbourLists<D> {
         } else {
             self.released_walls.extend(old.into_iter().filter(|&w| !listed[w as usize]));
         }
-    }
-
-    pub fn fluid_grid(&self) -> &CellGrid<D> {
-        &self.fluid_grid
     }
 }
