@@ -4,6 +4,7 @@
 //! excluded.
 
 use crate::particles::Vector;
+use crate::physics::fluid_rates::Packed;
 use crate::physics::riemann::{Flux, SideState};
 use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
@@ -29,38 +30,17 @@ impl PairRange {
     }
 }
 
+/// The XSPH velocity. Its pair inputs (position, velocity, density,
+/// pressure, sound speed, mass) are the fluid-rates pass's packed ones
+/// (`Context::packed`), refreshed earlier in the same evaluation for the
+/// same state: a second packed copy would cost 64 bytes per particle in 2D.
 pub struct XsphPass<const D: usize, F> {
     pub flux: F,
-    /// Scratch: each fluid particle's pair inputs packed together, refreshed
-    /// at every evaluation and reused (never reallocated) afterwards.
-    /// Performance: the neighbour loop used to read five separate arrays per
-    /// neighbour (position, velocity, density, pressure, mass); packed, a
-    /// neighbour is one cache line in 2D, as in the fluid-rates loop.
-    pub packed: Vec<XsphPacked<D>>,
-}
-
-/// Pair inputs of one particle for the XSPH sum.
-#[derive(Clone, Copy, Debug)]
-pub struct XsphPacked<const D: usize> {
-    x: Vector<D>,
-    v: Vector<D>,
-    rho: f64,
-    p: f64,
-    c: f64,
-    /// V = m / rho
-    vol: f64,
-}
-
-impl<const D: usize> XsphPacked<D> {
-    fn zero() -> Self {
-        let z = Vector::<D>::zeros();
-        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, vol: 0.0 }
-    }
 }
 
 impl<const D: usize, F> XsphPass<D, F> {
     pub fn new(flux: F) -> Self {
-        Self { flux, packed: Vec::new() }
+        Self { flux }
     }
 }
 
@@ -72,32 +52,23 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
         vec!["xsph"]
     }
     fn access(&self) -> Access {
-        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, adds: Fields::XSPH, ..Access::default() }
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::PACKED,
+            adds: Fields::XSPH,
+            ..Access::default()
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
-        let p = &ctx.particles;
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
-        let eos = ctx.eos;
         let eps2 = 2.0 * ctx.params.xsph;
         let flux = self.flux;
         let range = PairRange::new(&kernel);
         let (balance, g) = (ctx.params.hydrostatic_balance, ctx.params.gravity);
-        if self.packed.len() != nf {
-            self.packed.resize(nf, XsphPacked::zero());
-        }
-        self.packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
-            q.x = p.positions()[k];
-            q.v = p.velocities()[k];
-            q.rho = p.densities()[k];
-            q.p = p.pressures()[k];
-            q.c = eos.sound(p.densities()[k]);
-            q.vol = p.masses()[k] / p.densities()[k];
-        });
-        let packed = &self.packed;
+        let packed = &ctx.packed[..];
         // p / rho^2 is not used by the XSPH velocity: left at 0
-        let state = |q: &XsphPacked<D>| SideState { v: q.v, rho: q.rho, p: q.p, c: q.c, p_rho2: 0.0 };
+        let state = |q: &Packed<D>| SideState { v: q.v, rho: q.rho, p: q.p, c: q.c, p_rho2: 0.0 };
         // Performance: one periodicity test per pass, not per axis and pair,
         // and pairs beyond the support (the Verlet lists keep a skin of
         // 15%, about a quarter of the entries in 2D) leave before the
@@ -119,7 +90,7 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
                 let w = kernel.w(r);
                 let sj = state(qj);
                 let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
-                s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (qj.vol * w);
+                s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (qj.m / qj.rho * w);
             }
             *out += s * eps2;
         });

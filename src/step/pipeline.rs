@@ -156,6 +156,11 @@ pub struct Context<const D: usize> {
     /// hydrostatic balance is on with walls and without a pairwise surface
     /// tension.
     pub wall_floor_lift: Vec<f64>,
+    /// Each particle's pair-loop inputs packed together, refreshed by the
+    /// fluid-rates pass at every evaluation (fluid and active walls) and
+    /// read by the later passes of the same evaluation that need the same
+    /// inputs (XSPH): one buffer instead of one per pass.
+    pub packed: Vec<crate::physics::fluid_rates::Packed<D>>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
     pub pair_stats: PairStats,
@@ -209,10 +214,12 @@ impl Fields {
     pub const XSPH: Self = Self(1 << 12);
     /// The conservative force the energy-consistent XSPH smooths.
     pub const CONSERVATIVE: Self = Self(1 << 13);
+    /// The packed pair inputs of the fluid pair loop (`Context::packed`).
+    pub const PACKED: Self = Self(1 << 14);
     /// The rates [`Pipeline::evaluate`] zeroes before the passes add to them.
     pub const RATES: Self = Self(Self::DRHO.0 | Self::ACC.0 | Self::DE.0 | Self::XSPH.0);
 
-    const NAMES: [&'static str; 14] = [
+    const NAMES: [&'static str; 15] = [
         "fluid state",
         "neighbour lists",
         "wall state",
@@ -227,6 +234,7 @@ impl Fields {
         "energy rate",
         "XSPH velocity",
         "conservative force",
+        "packed pair inputs",
     ];
 
     pub const fn or(self, other: Self) -> Self {

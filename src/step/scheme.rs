@@ -160,7 +160,6 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
-                packed: Vec::new(),
             })
         };
     }

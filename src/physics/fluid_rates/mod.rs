@@ -8,8 +8,11 @@
 //! `KGC`) are compile-time parameters: an effect that is off is not in the
 //! compiled loop at all.
 //!
-//! The pass refreshes each particle's packed inputs ([`Packed`]) and then
-//! runs the pair loop of `pair_loop` once per fluid particle.
+//! The pass refreshes each particle's packed inputs ([`Packed`], kept in
+//! `Context::packed` and reused, never reallocated, from one evaluation to
+//! the next, so a neighbour costs one or two cache lines instead of five
+//! arrays) and then runs the pair loop of `pair_loop` once per fluid
+//! particle.
 
 mod packed;
 mod pair_loop;
@@ -24,11 +27,6 @@ use rayon::prelude::*;
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
     pub flux: F,
-    /// Scratch: each particle's pair-loop inputs packed together, refreshed
-    /// at the start of every evaluation (and reused, never reallocated, from
-    /// one evaluation to the next), so a neighbour costs one or two cache
-    /// lines instead of five arrays.
-    pub packed: Vec<Packed<D>>,
     /// The scene has walls (only for `effects`: without walls the wall
     /// rows are empty and cost nothing).
     pub walls: bool,
@@ -73,14 +71,14 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 | Fields::WALL_STATE.when(self.walls)
                 | Fields::CORRECTION.when(KGC)
                 | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity),
-            writes: Fields::PAIR_STATS,
+            writes: Fields::PAIR_STATS | Fields::PACKED,
             adds: Fields::DRHO | Fields::ACC | Fields::DE.when(ENERGY),
             overrides: Fields::NONE,
         }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
-        let mut packed = std::mem::take(&mut self.packed);
+        let mut packed = std::mem::take(&mut ctx.packed);
         packed::refresh(&mut packed, ctx);
         let k = Consts::new(ctx);
         #[cfg(target_arch = "x86_64")]
@@ -118,7 +116,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 .reduce(PairStats::default, PairStats::combine)
         };
         ctx.rates = rates;
-        self.packed = packed;
+        ctx.packed = packed;
         Counters::add(&ctx.counters.coincident_pairs, stats.coincident);
         ctx.pair_stats = stats;
         Ok(())

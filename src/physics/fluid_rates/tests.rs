@@ -61,14 +61,8 @@ fn rates_bits<F: Flux<2>, const VISC: bool, const ENERGY: bool>(
     simd: bool,
     sim: &mut Simulation<2>,
 ) -> Vec<u64> {
-    let mut pass = FluidRatesPass::<2, F, VISC, ENERGY, false> {
-        flux,
-        packed: Vec::new(),
-        walls: true,
-        tensile: true,
-        wall_velocity: VISC,
-        simd,
-    };
+    let mut pass =
+        FluidRatesPass::<2, F, VISC, ENERGY, false> { flux, walls: true, tensile: true, wall_velocity: VISC, simd };
     sim.ctx.rates.zero();
     pass.run(&mut sim.ctx).unwrap();
     let r = &sim.ctx.rates;
