@@ -219,3 +219,16 @@ def test_ten_metre_per_second_impact_at_48_per_diameter():
             assert exc.retries == 3 and "after 3 retries" in str(exc)
             raise
     assert all(np.all(np.isfinite(getattr(sim, k))) for k in STATE)
+
+
+@pytest.mark.parametrize("integrator", ["midpoint", "kdk", "pec"])
+def test_failed_step_rolls_back_to_its_start_bitwise(integrator):
+    # the roll-back keeps fluid pressures only through the densities (the
+    # EOS gives them back exactly) and wall pressures as they were
+    failed = Simulation(_slab(integrator))
+    failed.set_guard_limits(max_retries=0)
+    with pytest.raises(dropsph.StabilityError, match="excess compression"):
+        _steps(failed, 300)
+    twin = Simulation(_slab(integrator))
+    _steps(twin, failed.steps)
+    assert failed.steps > 0 and _state(failed) == _state(twin)

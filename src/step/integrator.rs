@@ -93,23 +93,32 @@ impl<const D: usize> Integrator<D> for KickDriftKick {
 
 /// The state at the start of a step: the base of the midpoint update and
 /// the roll-back point when a step fails.
+///
+/// Memory: only what a step changes and cannot recompute exactly is kept:
+/// the fluid positions and velocities, every density, the energies, and
+/// the wall pressures (extrapolated, not a function of the density). A
+/// fluid particle's pressure is always `eos.pressure` of its density
+/// (every update that changes a density sets it so), so the roll-back
+/// recomputes it, bitwise as it was.
 #[derive(Clone, Debug, Default)]
 pub struct StepStart<const D: usize> {
     pub positions: Vec<Vector<D>>,
     pub velocities: Vec<Vector<D>>,
     pub densities: Vec<f64>,
-    pub pressures: Vec<f64>,
+    /// Wall particles only.
+    pub wall_pressures: Vec<f64>,
     pub energies: Vec<f64>,
 }
 
 impl<const D: usize> StepStart<D> {
     pub fn new(ctx: &Context<D>) -> Self {
         let p = &ctx.particles;
+        let nf = p.n_fluid();
         Self {
-            positions: p.positions()[..p.n_fluid()].to_vec(),
-            velocities: p.velocities()[..p.n_fluid()].to_vec(),
+            positions: p.positions()[..nf].to_vec(),
+            velocities: p.velocities()[..nf].to_vec(),
             densities: p.densities().to_vec(),
-            pressures: p.pressures().to_vec(),
+            wall_pressures: p.pressures()[nf..].to_vec(),
             energies: p.energies().to_vec(),
         }
     }
@@ -120,18 +129,24 @@ impl<const D: usize> StepStart<D> {
         par_copy(&mut self.positions, &p.positions()[..nf]);
         par_copy(&mut self.velocities, &p.velocities()[..nf]);
         par_copy(&mut self.densities, p.densities());
-        par_copy(&mut self.pressures, p.pressures());
+        par_copy(&mut self.wall_pressures, &p.pressures()[nf..]);
         par_copy(&mut self.energies, p.energies());
     }
 
     /// Put the saved state back, in place (numpy views stay valid).
     pub fn restore(&self, ctx: &mut Context<D>) {
         let nf = ctx.particles.n_fluid();
+        let eos = ctx.eos;
         let p = ctx.particles.arrays_mut();
         par_copy(&mut p.positions[..nf], &self.positions);
         par_copy(&mut p.velocities[..nf], &self.velocities);
         par_copy(p.densities, &self.densities);
-        par_copy(p.pressures, &self.pressures);
+        p.pressures[..nf]
+            .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
+            .zip(&self.densities[..nf])
+            .for_each(|(pr, &rho)| *pr = eos.pressure(rho));
+        par_copy(&mut p.pressures[nf..], &self.wall_pressures);
         par_copy(p.energies, &self.energies);
     }
 
