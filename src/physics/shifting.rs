@@ -10,14 +10,19 @@
 //! particles only slide along the surface.
 
 use crate::particles::Vector;
+use crate::physics::fluid_rates::Packed;
 use crate::step::pipeline::{Access, Context, Fields, Pass};
 use rayon::prelude::*;
 
+/// The shifts of all fluid particles are computed before any is applied
+/// (each reads its neighbours' positions). Memory: they are kept in the
+/// `x` of the fluid-rates pass's packed inputs (`Context::packed`), which
+/// every evaluation refreshes in full before reading them, so between
+/// evaluations (this is a post-step pass) that buffer holds nothing else;
+/// a scratch of its own would cost 16 bytes per fluid particle in 2D.
 pub struct ShiftingPass {
     /// The coefficient A (2 is the usual choice).
     pub coefficient: f64,
-    /// Scratch: the shift of every fluid particle.
-    pub shift: Vec<f64>,
 }
 
 impl<const D: usize> Pass<D> for ShiftingPass {
@@ -28,7 +33,11 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         vec!["shifting"]
     }
     fn access(&self) -> Access {
-        Access { reads: Fields::FLUID_STATE, writes: Fields::FLUID_STATE | Fields::NEIGHBOURS, ..Access::default() }
+        Access {
+            reads: Fields::FLUID_STATE,
+            writes: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::PACKED,
+            ..Access::default()
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
@@ -42,8 +51,11 @@ impl<const D: usize> Pass<D> for ShiftingPass {
         let a = self.coefficient;
         let p = &ctx.particles;
         let nl = &ctx.neighbours;
-        self.shift.resize(nf * D, 0.0);
-        self.shift.par_chunks_mut(D).with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
+        let mut shift = std::mem::take(&mut ctx.packed);
+        if shift.len() < nf {
+            shift.resize(nf, Packed::zero());
+        }
+        shift[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
             let xi = p.positions()[i];
             let mut grad = Vector::<D>::zeros();
             let mut grad_c = Vector::<D>::zeros();
@@ -82,21 +94,21 @@ impl<const D: usize> Pass<D> for ShiftingPass {
             if len > cap {
                 dr *= cap / len;
             }
-            out.copy_from_slice(dr.as_slice());
+            out.x = dr;
         });
-        let shift = &self.shift;
         let dom = ctx.neighbours.domain;
         let periodic = dom.any_periodic();
         ctx.particles.positions_mut()[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(
             |(i, x)| {
                 for k in 0..D {
-                    x[k] += shift[i * D + k];
+                    x[k] += shift[i].x[k];
                 }
                 if periodic {
                     dom.wrap(x);
                 }
             },
         );
+        ctx.packed = shift;
         Ok(())
     }
 }

@@ -159,7 +159,9 @@ pub struct Context<const D: usize> {
     /// Each particle's pair-loop inputs packed together, refreshed by the
     /// fluid-rates pass at every evaluation (fluid and active walls) and
     /// read by the later passes of the same evaluation that need the same
-    /// inputs (XSPH): one buffer instead of one per pass.
+    /// inputs (XSPH): one buffer instead of one per pass. Nothing reads it
+    /// before it is refreshed, so between evaluations a post-step pass may
+    /// use it as scratch (shifting).
     pub packed: Vec<crate::physics::fluid_rates::Packed<D>>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.

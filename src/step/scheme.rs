@@ -242,7 +242,7 @@ pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Result<Pip
         post.push(Box::new(DampingPass { fraction: ph.damping }));
     }
     if ph.shifting > 0.0 {
-        post.push(Box::new(ShiftingPass { coefficient: ph.shifting, shift: Vec::new() }));
+        post.push(Box::new(ShiftingPass { coefficient: ph.shifting }));
     }
     if ph.shepard_every > 0 {
         post.push(Box::new(ShepardPass { every: ph.shepard_every }));

@@ -29,7 +29,7 @@ pub struct Packed<const D: usize> {
 }
 
 impl<const D: usize> Packed<D> {
-    fn zero() -> Self {
+    pub fn zero() -> Self {
         let z = Vector::<D>::zeros();
         Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, p_rho2: 0.0, tens: 0.0 }
     }
