@@ -5,8 +5,9 @@ Each size runs in a fresh interpreter (``python -m dropsph.bench.memory
 reads ``ru_maxrss`` twice: after importing dropsph and numpy (the
 interpreter baseline) and after building the scene and stepping it. Both
 the total peak and the peak above the baseline are reported per particle
-(fluid + wall): the issue's target (300 bytes per particle) is about the
-second, the first is what a user's process really holds.
+(fluid + wall): the target (300 bytes per particle) is about the second,
+the first is what a user's process really holds. docs/performance.md
+(section 6) lists what the core holds per particle for this scene.
 """
 
 from __future__ import annotations
@@ -110,7 +111,8 @@ def run(args: argparse.Namespace) -> int:
         Exit status 0.
     """
     print("2D dam break, every effect on (Riemann, XSPH, Shepard, gradient correction, energy, Morris viscosity, "
-          "IIF surface tension, artificial pressure, shifting); peak RSS (ru_maxrss) in a fresh interpreter")
+          "surface tension (CSF, the default model), artificial pressure, shifting); peak RSS (ru_maxrss) in a "
+          "fresh interpreter")
     rows: List[Dict[str, float]] = []
     for n in args.sizes:
         r = measure(n, args.steps)
