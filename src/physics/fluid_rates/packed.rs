@@ -34,6 +34,29 @@ impl<const D: usize> Packed<D> {
         Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, p_rho2: 0.0, tens: 0.0 }
     }
 
+    /// `n` entries of [`Packed::zero`], from zeroed memory. Memory: only
+    /// the fluid and the active walls are ever written, and the allocator
+    /// hands out zeroed memory without touching it, so the pages of the
+    /// other wall entries (most of the wall in 3D) never become resident,
+    /// where filling them with zeros would.
+    pub fn zeroed(n: usize) -> Vec<Self> {
+        if n == 0 || std::mem::size_of::<Self>() == 0 {
+            return Vec::new();
+        }
+        let layout = std::alloc::Layout::array::<Self>(n).expect("packed buffer size overflows");
+        // SAFETY: `Packed` is `repr(C)` and made of f64 only, for which all
+        // zero bits are 0.0, so zeroed memory holds `n` valid
+        // `Packed::zero()`; the pointer comes from the global allocator with
+        // the layout of `n` elements, so length and capacity are `n`.
+        unsafe {
+            let ptr = std::alloc::alloc_zeroed(layout) as *mut Self;
+            if ptr.is_null() {
+                std::alloc::handle_alloc_error(layout);
+            }
+            Vec::from_raw_parts(ptr, n, n)
+        }
+    }
+
     #[inline(always)]
     pub(super) fn side(&self) -> SideState<D> {
         SideState { v: self.v, rho: self.rho, p: self.p, c: self.c, p_rho2: self.p_rho2 }
@@ -47,7 +70,7 @@ pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context
     let nf = ctx.particles.n_fluid();
     let n = ctx.particles.len();
     if packed.len() != n {
-        *packed = vec![Packed::zero(); n];
+        *packed = Packed::zeroed(n);
     }
     let prm = &ctx.params;
     let tensile = prm.tensile_correction > 0.0;
@@ -81,5 +104,25 @@ pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context
     for &w in &ctx.neighbours.active_walls {
         let k = nf + w as usize;
         packed[k] = pack(k);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Packed;
+
+    /// Zeroed memory is `Packed::zero()`, bit for bit.
+    #[test]
+    fn zeroed_buffer_holds_zero_entries() {
+        fn bits<const D: usize>(q: &Packed<D>) -> Vec<u64> {
+            let mut b: Vec<u64> = q.x.iter().chain(q.v.iter()).map(|v| v.to_bits()).collect();
+            b.extend([q.rho, q.p, q.c, q.m, q.p_rho2, q.tens].map(f64::to_bits));
+            b
+        }
+        let z2 = bits(&Packed::<2>::zero());
+        assert!(Packed::<2>::zeroed(1000).iter().all(|q| bits(q) == z2));
+        let z3 = bits(&Packed::<3>::zero());
+        assert!(Packed::<3>::zeroed(7).iter().all(|q| bits(q) == z3));
+        assert!(Packed::<2>::zeroed(0).is_empty());
     }
 }
