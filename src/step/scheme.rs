@@ -166,7 +166,6 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
-                packed: Vec::new(),
             })
         };
     }
@@ -252,7 +251,7 @@ pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Result<Pip
         post.push(Box::new(DampingPass { fraction: ph.damping }));
     }
     if ph.shifting > 0.0 {
-        post.push(Box::new(ShiftingPass { coefficient: ph.shifting, shift: Vec::new() }));
+        post.push(Box::new(ShiftingPass { coefficient: ph.shifting }));
     }
     if ph.shepard_every > 0 {
         post.push(Box::new(ShepardPass { every: ph.shepard_every }));
