@@ -10,7 +10,8 @@ use rayon::prelude::*;
 
 /// The pairs an XSPH sum takes: inside the kernel support (the Verlet lists
 /// keep a 15% skin beyond it) and not coincident (r >= 1e-6 h, docs/theory.md
-/// §12). One rule for `XsphPass` and `XsphForcePass`, whose exact transpose
+/// §12). One rule for the XSPH sum (taken in the fluid-rates loop, which
+/// skips exactly these pairs) and `XsphForcePass`, whose exact transpose
 /// needs both to take the same pairs. `r2` is the squared distance.
 #[derive(Clone, Copy)]
 struct PairRange {
@@ -29,42 +30,14 @@ impl PairRange {
     }
 }
 
-pub struct XsphPass<const D: usize, F> {
-    pub flux: F,
-    /// Scratch: each fluid particle's pair inputs packed together, refreshed
-    /// at every evaluation and reused (never reallocated) afterwards.
-    /// Performance: the neighbour loop used to read five separate arrays per
-    /// neighbour (position, velocity, density, pressure, mass); packed, a
-    /// neighbour is one cache line in 2D, as in the fluid-rates loop.
-    pub packed: Vec<XsphPacked<D>>,
-}
+/// The XSPH velocity 2 eps sum_j ... from the pair sum the fluid-rates loop
+/// gathers over the fluid neighbours (`fluid_rates::PairSums::xsph`: the
+/// pairs of [`PairRange`], V_j W_ij times the flux's `xsph` velocity).
+/// Performance: it was a pair loop of its own that recomputed the distance,
+/// W and the star velocity the fluid-rates loop already has.
+pub struct XsphPass;
 
-/// Pair inputs of one particle for the XSPH sum.
-#[derive(Clone, Copy, Debug)]
-pub struct XsphPacked<const D: usize> {
-    x: Vector<D>,
-    v: Vector<D>,
-    rho: f64,
-    p: f64,
-    c: f64,
-    /// V = m / rho
-    vol: f64,
-}
-
-impl<const D: usize> XsphPacked<D> {
-    fn zero() -> Self {
-        let z = Vector::<D>::zeros();
-        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, vol: 0.0 }
-    }
-}
-
-impl<const D: usize, F> XsphPass<D, F> {
-    pub fn new(flux: F) -> Self {
-        Self { flux, packed: Vec::new() }
-    }
-}
-
-impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
+impl<const D: usize> Pass<D> for XsphPass {
     fn name(&self) -> &'static str {
         "xsph"
     }
@@ -72,57 +45,17 @@ impl<const D: usize, F: Flux<D>> Pass<D> for XsphPass<D, F> {
         vec!["xsph"]
     }
     fn access(&self) -> Access {
-        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, adds: Fields::XSPH, ..Access::default() }
+        Access { reads: Fields::FLUID_STATE | Fields::PAIR_SUMS, adds: Fields::XSPH, ..Access::default() }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
-        let p = &ctx.particles;
-        let nl = &ctx.neighbours;
-        let kernel = ctx.kernel;
-        let eos = ctx.eos;
         let eps2 = 2.0 * ctx.params.xsph;
-        let flux = self.flux;
-        let range = PairRange::new(&kernel);
-        let (balance, g) = (ctx.params.hydrostatic_balance, ctx.params.gravity);
-        if self.packed.len() != nf {
-            self.packed.resize(nf, XsphPacked::zero());
-        }
-        self.packed.par_iter_mut().with_min_len(crate::MIN_PAR_LEN_CHEAP).enumerate().for_each(|(k, q)| {
-            q.x = p.positions()[k];
-            q.v = p.velocities()[k];
-            q.rho = p.densities()[k];
-            q.p = p.pressures()[k];
-            q.c = eos.sound(p.densities()[k]);
-            q.vol = p.masses()[k] / p.densities()[k];
-        });
-        let packed = &self.packed;
-        // p / rho^2 is not used by the XSPH velocity: left at 0
-        let state = |q: &XsphPacked<D>| SideState { v: q.v, rho: q.rho, p: q.p, c: q.c, p_rho2: 0.0 };
-        // Performance: one periodicity test per pass, not per axis and pair,
-        // and pairs beyond the support (the Verlet lists keep a skin of
-        // 15%, about a quarter of the entries in 2D) leave before the
-        // square root. Both only skip terms that were exactly zero.
-        let periodic = nl.domain.any_periodic();
-        ctx.rates.xsph[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, out)| {
-            let qi = &packed[i];
-            let xi = qi.x;
-            let si = state(qi);
-            let mut s = Vector::<D>::zeros();
-            for &j in nl.fluid_fluid.row(i) {
-                let qj = &packed[j as usize];
-                let x_ij = if periodic { nl.domain.displacement(&xi, &qj.x) } else { xi - qj.x };
-                let r2 = x_ij.norm_squared();
-                if !range.takes(r2) {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let w = kernel.w(r);
-                let sj = state(qj);
-                let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
-                s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (qj.vol * w);
-            }
-            *out += s * eps2;
-        });
+        let sums = &ctx.pair_sums[..nf];
+        ctx.rates.xsph[..nf]
+            .par_iter_mut()
+            .with_min_len(crate::MIN_PAR_LEN_CHEAP)
+            .zip(sums)
+            .for_each(|(out, s)| *out += s.xsph * eps2);
         Ok(())
     }
 }

@@ -156,6 +156,10 @@ pub struct Context<const D: usize> {
     /// hydrostatic balance is on with walls and without a pairwise surface
     /// tension.
     pub wall_floor_lift: Vec<f64>,
+    /// Pair sums the fluid-rates loop gathers for the XSPH and IIF passes
+    /// (fluid only); empty unless one of them is on. Scratch: rewritten at
+    /// every evaluation.
+    pub pair_sums: Vec<crate::physics::fluid_rates::PairSums<D>>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
     pub pair_stats: PairStats,
@@ -209,10 +213,12 @@ impl Fields {
     pub const XSPH: Self = Self(1 << 12);
     /// The conservative force the energy-consistent XSPH smooths.
     pub const CONSERVATIVE: Self = Self(1 << 13);
+    /// The XSPH and IIF pair sums the fluid-rates loop gathers.
+    pub const PAIR_SUMS: Self = Self(1 << 14);
     /// The rates [`Pipeline::evaluate`] zeroes before the passes add to them.
     pub const RATES: Self = Self(Self::DRHO.0 | Self::ACC.0 | Self::DE.0 | Self::XSPH.0);
 
-    const NAMES: [&'static str; 14] = [
+    const NAMES: [&'static str; 15] = [
         "fluid state",
         "neighbour lists",
         "wall state",
@@ -227,6 +233,7 @@ impl Fields {
         "energy rate",
         "XSPH velocity",
         "conservative force",
+        "pair sums",
     ];
 
     pub const fn or(self, other: Self) -> Self {

@@ -15,13 +15,13 @@ use crate::numerics::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::numerics::neighbours::NeighbourPass;
 use crate::physics::damping::DampingPass;
 use crate::physics::far_field;
-use crate::physics::fluid_rates::FluidRatesPass;
+use crate::physics::fluid_rates::{FluidRatesPass, IifSumPass};
 use crate::physics::gravity::GravityPass;
 use crate::physics::riemann::{ClassicFlux, Flux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
-    IifPass, SurfaceTensionModel,
+    SurfaceTensionModel,
 };
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
@@ -161,6 +161,8 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
                 packed: Vec::new(),
+                xsph: ph.xsph > 0.0,
+                iif: sw.iif,
             })
         };
     }
@@ -205,14 +207,15 @@ fn rate_passes<const D: usize, F: Flux<D> + 'static>(
         passes.push(Box::new(GravityPass));
     }
     if sw.iif {
-        passes.push(Box::new(IifPass { conservative: sw.xsph_force }));
+        // the pair sums are gathered by the fluid-rates loop
+        passes.push(Box::new(IifSumPass { conservative: sw.xsph_force }));
     }
     if let Some(params) = sw.csf {
         passes.push(Box::new(CsfNormalPass { params }));
         passes.push(Box::new(CsfCurvatureForcePass { params }));
     }
     if ph.xsph > 0.0 {
-        passes.push(Box::new(XsphPass::new(flux)));
+        passes.push(Box::new(XsphPass));
     }
     if sw.xsph_force {
         let far_field_r2 = ph.far_field_radius.map_or(f64::INFINITY, |r| r * r);

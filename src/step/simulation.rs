@@ -140,6 +140,7 @@ impl<const D: usize> Simulation<D> {
             virial_pressure: if sw.iif { vec![0.0; nf] } else { vec![] }.into_boxed_slice(),
             wall_velocity: if sw.no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },
             wall_floor_lift: if sw.floor_lift { vec![0.0; nw] } else { vec![] },
+            pair_sums: if ph.xsph > 0.0 || sw.iif { vec![Default::default(); nf] } else { vec![] },
             counters: Counters::default(),
             pair_stats: Default::default(),
             last_dt: 0.0,

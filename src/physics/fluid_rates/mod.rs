@@ -10,17 +10,49 @@
 //!
 //! The pass refreshes each particle's packed inputs ([`Packed`]) and then
 //! runs the pair loop of `pair_loop` once per fluid particle.
+//!
+//! The same loop gathers the pair sums of XSPH and of the IIF surface
+//! tension ([`PairSums`]) when they are on, which the XSPH and IIF passes
+//! then scale and add to their rates (`xsph::XsphPass`, [`IifSumPass`]).
+//! Performance: each of them walked the lists again and recomputed what
+//! the loop has at hand (the distance, W, the star velocity); the sums run
+//! over the same pairs in the same order with the same operations, so the
+//! results are bitwise those of the separate loops.
 
+mod iif_sums;
 mod packed;
 mod pair_loop;
 
+pub use iif_sums::IifSumPass;
 pub use packed::Packed;
 
+use crate::particles::Vector;
 use crate::physics::riemann::Flux;
 use crate::step::diagnostics::Counters;
 use crate::step::pipeline::{Access, Context, Fields, PairStats, Pass};
 use pair_loop::Consts;
 use rayon::prelude::*;
+
+/// The pair sums of one fluid particle that the fluid-rates loop gathers
+/// for other passes.
+#[derive(Clone, Copy, Debug)]
+pub struct PairSums<const D: usize> {
+    /// sum_j V_j W_ij (v*_ij - v_i) over the fluid neighbours (Riemann; the
+    /// classic flux: (v_j - v_i)/2), the XSPH velocity before its factor
+    /// 2 eps (zero unless XSPH is on).
+    pub xsph: Vector<D>,
+    /// sum_j f_ij, the IIF pair force on the particle (fluid and wall
+    /// neighbours), and sum_j s_ij F r_ij, its virial (zero unless the IIF
+    /// is on).
+    pub force: Vector<D>,
+    pub virial: f64,
+}
+
+impl<const D: usize> Default for PairSums<D> {
+    fn default() -> Self {
+        Self { xsph: Vector::<D>::zeros(), force: Vector::<D>::zeros(), virial: 0.0 }
+    }
+}
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
     pub flux: F,
@@ -39,6 +71,10 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     /// Use the AVX build of the pair loop when the CPU has AVX (see
     /// `particle_avx`); false forces the generic x86-64 code (tests).
     pub simd: bool,
+    /// Gather the XSPH pair sum (`PairSums::xsph`) for `xsph::XsphPass`.
+    pub xsph: bool,
+    /// Gather the IIF pair force and virial for [`IifSumPass`].
+    pub iif: bool,
 }
 
 impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
@@ -73,7 +109,7 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                 | Fields::WALL_STATE.when(self.walls)
                 | Fields::CORRECTION.when(KGC)
                 | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity),
-            writes: Fields::PAIR_STATS,
+            writes: Fields::PAIR_STATS | Fields::PAIR_SUMS.when(self.xsph || self.iif),
             adds: Fields::DRHO | Fields::ACC | Fields::DE.when(ENERGY),
             overrides: Fields::NONE,
         }
@@ -82,19 +118,21 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
         let nf = ctx.particles.n_fluid();
         let mut packed = std::mem::take(&mut self.packed);
         packed::refresh(&mut packed, ctx);
-        let k = Consts::new(ctx);
+        let k = Consts::new(ctx, self.xsph, self.iif);
         #[cfg(target_arch = "x86_64")]
         let avx = self.simd && std::arch::is_x86_feature_detected!("avx");
         #[cfg(not(target_arch = "x86_64"))]
         let avx = false;
         let mut rates = std::mem::take(&mut ctx.rates);
+        let mut sums = std::mem::take(&mut ctx.pair_sums);
         let this = &*self;
         let c = &*ctx;
         let pk = &packed[..];
-        let stats: PairStats = if ENERGY {
-            (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
+        let min_len = crate::MIN_PAR_LEN;
+        let stats: PairStats = match (ENERGY, sums.is_empty()) {
+            (true, true) => (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf])
                 .into_par_iter()
-                .with_min_len(crate::MIN_PAR_LEN)
+                .with_min_len(min_len)
                 .enumerate()
                 .map(|(i, (dr, a, de))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
@@ -103,11 +141,10 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                     *de += o.de;
                     o.stats
                 })
-                .reduce(PairStats::default, PairStats::combine)
-        } else {
-            (&mut rates.drho[..nf], &mut rates.acc[..nf])
+                .reduce(PairStats::default, PairStats::combine),
+            (false, true) => (&mut rates.drho[..nf], &mut rates.acc[..nf])
                 .into_par_iter()
-                .with_min_len(crate::MIN_PAR_LEN)
+                .with_min_len(min_len)
                 .enumerate()
                 .map(|(i, (dr, a))| {
                     let o = this.particle_dispatch(avx, c, &k, pk, i);
@@ -115,9 +152,35 @@ impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC
                     *a += o.acc;
                     o.stats
                 })
-                .reduce(PairStats::default, PairStats::combine)
+                .reduce(PairStats::default, PairStats::combine),
+            (true, false) => (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut rates.de[..nf], &mut sums[..nf])
+                .into_par_iter()
+                .with_min_len(min_len)
+                .enumerate()
+                .map(|(i, (dr, a, de, s))| {
+                    let o = this.particle_dispatch(avx, c, &k, pk, i);
+                    *dr += o.drho;
+                    *a += o.acc;
+                    *de += o.de;
+                    *s = o.sums;
+                    o.stats
+                })
+                .reduce(PairStats::default, PairStats::combine),
+            (false, false) => (&mut rates.drho[..nf], &mut rates.acc[..nf], &mut sums[..nf])
+                .into_par_iter()
+                .with_min_len(min_len)
+                .enumerate()
+                .map(|(i, (dr, a, s))| {
+                    let o = this.particle_dispatch(avx, c, &k, pk, i);
+                    *dr += o.drho;
+                    *a += o.acc;
+                    *s = o.sums;
+                    o.stats
+                })
+                .reduce(PairStats::default, PairStats::combine),
         };
         ctx.rates = rates;
+        ctx.pair_sums = sums;
         self.packed = packed;
         Counters::add(&ctx.counters.coincident_pairs, stats.coincident);
         ctx.pair_stats = stats;

@@ -21,6 +21,8 @@ pub struct Packed<const D: usize> {
     pub p: f64,
     pub c: f64,
     pub m: f64,
+    /// Volume m / rho (the XSPH weight).
+    pub vol: f64,
     /// p / rho^2.
     pub p_rho2: f64,
     /// Monaghan 2000 artificial-pressure coefficient R (0 when off):
@@ -31,7 +33,7 @@ pub struct Packed<const D: usize> {
 impl<const D: usize> Packed<D> {
     fn zero() -> Self {
         let z = Vector::<D>::zeros();
-        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, p_rho2: 0.0, tens: 0.0 }
+        Self { x: z, v: z, rho: 0.0, p: 0.0, c: 0.0, m: 0.0, vol: 0.0, p_rho2: 0.0, tens: 0.0 }
     }
 
     #[inline(always)]
@@ -71,6 +73,7 @@ pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context
             p: pr,
             c: eos.sound(rho),
             m: p.masses()[k],
+            vol: p.masses()[k] / rho,
             p_rho2,
             tens,
         }

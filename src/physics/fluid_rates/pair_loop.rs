@@ -3,9 +3,10 @@
 //! (viscous form, instruction set).
 
 use super::packed::Packed;
-use super::FluidRatesPass;
+use super::{FluidRatesPass, PairSums};
 use crate::particles::Vector;
 use crate::physics::riemann::{Flux, SideState};
+use crate::physics::surface_tension::force_law;
 use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use crate::step::pipeline::{Context, Matrix, PairStats, WallSlip};
 
@@ -14,6 +15,19 @@ pub(super) struct Out<const D: usize> {
     pub(super) acc: Vector<D>,
     pub(super) de: f64,
     pub(super) stats: PairStats,
+    pub(super) sums: PairSums<D>,
+}
+
+/// The IIF term of one pair with the operations of `IifPass` (which takes
+/// every listed pair with r > 1e-6 h; F vanishes beyond 2h, where its terms
+/// are exact zeros that leave the sums unchanged).
+#[inline(always)]
+fn iif_pair<const D: usize>(sums: &mut PairSums<D>, k: &Consts, s_pair: f64, x_ij: &Vector<D>, r: f64) {
+    if r > k.min_r {
+        let s = s_pair * force_law(r * k.inv_h);
+        sums.force += x_ij * (s / r);
+        sums.virial += s * r;
+    }
 }
 
 /// Numbers every particle of one evaluation shares, derived once per
@@ -31,22 +45,43 @@ pub(super) struct Consts {
     mc: bool,
     tensile: bool,
     inv_w_dx: f64,
+    /// Gather the XSPH sum.
+    xsph: bool,
+    /// Gather the IIF sums, with the pair strengths (the wall pairs only
+    /// when s_fw != 0, as `IifPass`).
+    iif: bool,
+    s_ff: f64,
+    s_fw: f64,
+    min_r: f64,
+    inv_h: f64,
+    /// Beyond this squared distance F(r/h) is exactly zero (r/h > 2 after
+    /// rounding, with a margin of 1e-9 relative): the IIF term is computed
+    /// for the pairs between max_r2 and it, which the rest of the loop skips.
+    iif_band2: f64,
 }
 
 impl Consts {
-    pub(super) fn new<const D: usize>(ctx: &Context<D>) -> Self {
+    pub(super) fn new<const D: usize>(ctx: &Context<D>, xsph: bool, iif: bool) -> Self {
         let prm = &ctx.params;
         let tensile = prm.tensile_correction > 0.0;
         let support = ctx.kernel.support();
+        let max_r2 = support * support;
         Self {
             h: ctx.kernel.h,
             min_r2: (1e-6 * ctx.kernel.h) * (1e-6 * ctx.kernel.h),
-            max_r2: support * support,
+            max_r2,
             av: prm.av_alpha > 0.0 || prm.av_beta > 0.0,
             mu2: 2.0 * prm.viscosity,
             mc: prm.viscosity_model == ViscosityModel::MonaghanCleary,
             tensile,
             inv_w_dx: if tensile { 1.0 / ctx.kernel.w(prm.dx) } else { 0.0 },
+            xsph,
+            iif,
+            s_ff: prm.s_ff,
+            s_fw: prm.s_fw,
+            min_r: 1e-6 * ctx.kernel.h,
+            inv_h: 1.0 / ctx.kernel.h,
+            iif_band2: max_r2 * (1.0 + 1e-9),
         }
     }
 }
@@ -128,7 +163,15 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         let xi = qi.x;
         let si = qi.side();
         let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
-        let mut out = Out { drho: 0.0, acc: Vector::<D>::zeros(), de: 0.0, stats: PairStats::default() };
+        let mut out = Out {
+            drho: 0.0,
+            acc: Vector::<D>::zeros(),
+            de: 0.0,
+            stats: PairStats::default(),
+            sums: PairSums::default(),
+        };
+        let (xsph, iif, s_ff) = (k.xsph, k.iif, k.s_ff);
+        let iif_wall = iif && k.s_fw != 0.0;
         let mut wall_sum = 0.0;
         // Performance: one test per pair instead of one per axis (most
         // scenes have no periodic axis).
@@ -149,13 +192,22 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
                 best_j = jj;
             }
             if r2 >= max_r2 {
+                if iif && r2 < k.iif_band2 {
+                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                }
                 continue;
             }
             if r2 < min_r2 {
                 out.stats.coincident += 1;
+                if iif {
+                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                }
                 continue;
             }
             let r = r2.sqrt();
+            if iif {
+                iif_pair(&mut out.sums, k, s_ff, &x_ij, r);
+            }
             let e_ij = x_ij / r;
             // W and its gradient once per pair, sharing the polynomial
             let (w, dw_r) = kernel.w_dw_over_r(r);
@@ -180,6 +232,9 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             } else {
                 0.0
             };
+            if xsph {
+                out.sums.xsph += fl.xsph * (q.vol * w);
+            }
             out.drho += m_j * fl.cont.dot(&g_tilde);
             out.acc -= g_bar * (m_j * (fl.press + pi + tc));
             if ENERGY {
@@ -215,13 +270,22 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let x_ij = disp(&q.x);
             let r2 = x_ij.norm_squared();
             if r2 >= max_r2 {
+                if iif_wall && r2 < k.iif_band2 {
+                    iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r2.sqrt());
+                }
                 continue;
             }
             if r2 < min_r2 {
                 out.stats.coincident += 1;
+                if iif_wall {
+                    iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r2.sqrt());
+                }
                 continue;
             }
             let r = r2.sqrt();
+            if iif_wall {
+                iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r);
+            }
             let (wk, dw_r) = kernel.w_dw_over_r(r);
             wall_sum += wk;
             let e_ij = x_ij / r;
