@@ -118,9 +118,18 @@ pub fn moment_matrix<const D: usize>(
     let mut m = Matrix::<D>::zeros();
     let mut n = 0;
     let support = kernel.support();
+    // Performance: a pair with r^2 beyond this has r >= support after
+    // rounding too (a margin of 1e-9 relative), so it is skipped before the
+    // square root (the Verlet skin holds about a quarter of the entries)
+    let beyond2 = support * support * (1.0 + 1e-9);
+    let periodic = dom.any_periodic();
     for (xj, vj) in neighbours {
-        let x_ij = dom.displacement(xi, &xj);
-        let r = x_ij.norm();
+        let x_ij = if periodic { dom.displacement(xi, &xj) } else { xi - xj };
+        let r2 = x_ij.norm_squared();
+        if r2 >= beyond2 {
+            continue;
+        }
+        let r = r2.sqrt();
         // lists may hold pairs out to support + skin
         if r < 1e-6 * kernel.h || r >= support {
             continue;
