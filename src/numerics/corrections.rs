@@ -11,6 +11,7 @@
 use crate::numerics::kernel::Kernel;
 use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
+use crate::physics::fluid_rates::lanes::{LaneKernel, F4, LANES};
 use crate::step::diagnostics::Counters;
 use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
@@ -142,6 +143,144 @@ pub fn moment_matrix<const D: usize>(
     (m, n)
 }
 
+/// Pairs per batch of [`moment_matrix_lanes`] (a multiple of the lanes).
+const BATCH: usize = 16;
+
+/// The neighbours of one particle as [`moment_matrix_lanes`] reads them:
+/// fluid and wall rows of indices into the particle arrays.
+pub struct MomentInputs<'a, const D: usize> {
+    pub positions: &'a [Vector<D>],
+    pub masses: &'a [f64],
+    pub densities: &'a [f64],
+    /// Walls enter with V_w = m_w / rho0.
+    pub rest_density: f64,
+    pub fluid: &'a [u32],
+    pub walls: &'a [u32],
+}
+
+/// M_i as [`moment_matrix`] computes it from the fluid neighbours (V_j =
+/// m_j / rho_j) and then the wall neighbours (V_w = m_w / rho0), bitwise,
+/// four pairs at a time (`fluid_rates::lanes`): the pairs inside the
+/// support band are collected in list order, their distance, kernel
+/// gradient, volume and the products of the moment are computed on lanes,
+/// and the products are added pair after pair in list order. Performance:
+/// the scalar loop was bound by its square root and two divisions per pair.
+#[inline(always)]
+pub fn moment_matrix_lanes<const D: usize>(
+    kernel: &Kernel,
+    lk: &LaneKernel,
+    dom: &Domain<D>,
+    xi: &Vector<D>,
+    nb: &MomentInputs<'_, D>,
+) -> (Matrix<D>, usize) {
+    let mut m = Matrix::<D>::zeros();
+    let mut n = 0;
+    let support = kernel.support();
+    let min_r = 1e-6 * kernel.h;
+    let beyond2 = support * support * (1.0 + 1e-9);
+    let periodic = dom.any_periodic();
+    let mut bx = [[0.0f64; BATCH]; D];
+    let mut br2 = [0.0f64; BATCH];
+    let mut bm = [0.0f64; BATCH];
+    let mut brho = [0.0f64; BATCH];
+    let mut nb_ = 0usize;
+    let flush = |bx: &mut [[f64; BATCH]; D],
+                 br2: &mut [f64; BATCH],
+                 bm: &mut [f64; BATCH],
+                 brho: &mut [f64; BATCH],
+                 len: usize,
+                 m: &mut Matrix<D>,
+                 n: &mut usize| {
+        // pad the last group with copies of the last pair (never added)
+        let end = len.div_ceil(LANES) * LANES;
+        for k in len..end {
+            for a in 0..D {
+                bx[a][k] = bx[a][len - 1];
+            }
+            br2[k] = br2[len - 1];
+            bm[k] = bm[len - 1];
+            brho[k] = brho[len - 1];
+        }
+        let s = F4::splat;
+        let mut g0 = 0;
+        while g0 < len {
+            let x: [F4; D] = std::array::from_fn(|a| F4(std::array::from_fn(|l| bx[a][g0 + l])));
+            let r2 = F4(std::array::from_fn(|l| br2[g0 + l]));
+            let r = r2.sqrt();
+            // r < 1e-6 h || r >= support: left out
+            let out_lo = r.lt(s(min_r));
+            let out_hi = r.ge(s(support));
+            let (_, dw_r) = lk.w_dw_over_r(r);
+            let vj = F4(std::array::from_fn(|l| bm[g0 + l])) / F4(std::array::from_fn(|l| brho[g0 + l]));
+            let grad: [F4; D] = std::array::from_fn(|a| x[a] * dw_r);
+            let term: [[F4; D]; D] = std::array::from_fn(|a| std::array::from_fn(|b| grad[a] * -x[b] * vj));
+            for l in 0..LANES.min(len - g0) {
+                if out_lo.get(l) || out_hi.get(l) {
+                    continue;
+                }
+                for a in 0..D {
+                    for b in 0..D {
+                        m[(a, b)] += term[a][b].0[l];
+                    }
+                }
+                *n += 1;
+            }
+            g0 += LANES;
+        }
+    };
+    let rows = [(nb.fluid, false), (nb.walls, true)];
+    for (row, wall) in rows {
+        for &j in row {
+            let j = j as usize;
+            let xj = &nb.positions[j];
+            let x_ij = if periodic { dom.displacement(xi, xj) } else { xi - xj };
+            let r2 = x_ij.norm_squared();
+            for a in 0..D {
+                bx[a][nb_] = x_ij[a];
+            }
+            br2[nb_] = r2;
+            bm[nb_] = nb.masses[j];
+            brho[nb_] = if wall { nb.rest_density } else { nb.densities[j] };
+            nb_ += (r2 < beyond2) as usize;
+            if nb_ == BATCH {
+                flush(&mut bx, &mut br2, &mut bm, &mut brho, nb_, &mut m, &mut n);
+                nb_ = 0;
+            }
+        }
+    }
+    if nb_ > 0 {
+        flush(&mut bx, &mut br2, &mut bm, &mut brho, nb_, &mut m, &mut n);
+    }
+    (m, n)
+}
+
+/// L_i of one fluid particle and whether it was blended.
+#[inline(always)]
+fn correction_of<const D: usize>(
+    kernel: &Kernel,
+    lk: &LaneKernel,
+    dom: &Domain<D>,
+    xi: &Vector<D>,
+    nb: &MomentInputs<'_, D>,
+) -> (Matrix<D>, f64) {
+    let (m, n) = moment_matrix_lanes(kernel, lk, dom, xi, nb);
+    guarded_inverse(&m, n)
+}
+
+/// [`correction_of`] compiled with AVX, chosen at run time (no FMA, so
+/// bitwise the generic build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn correction_of_avx<const D: usize>(
+    kernel: &Kernel,
+    lk: &LaneKernel,
+    dom: &Domain<D>,
+    xi: &Vector<D>,
+    nb: &MomentInputs<'_, D>,
+) -> (Matrix<D>, f64) {
+    correction_of(kernel, lk, dom, xi, nb)
+}
+
 pub struct GradientCorrectionPass;
 
 impl<const D: usize> Pass<D> for GradientCorrectionPass {
@@ -160,20 +299,32 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
         let rho0 = ctx.eos.rest_density;
+        let lk = LaneKernel::new(&kernel);
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::arch::is_x86_feature_detected!("avx");
         let blended: u64 = ctx.correction[..nf]
             .par_iter_mut()
             .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
             .map(|(i, l)| {
-                let fluid = nl
-                    .fluid_fluid
-                    .row(i)
-                    .iter()
-                    .map(|&j| (p.positions()[j as usize], p.masses()[j as usize] / p.densities()[j as usize]));
-                let wall =
-                    nl.fluid_wall.row(i).iter().map(|&w| (p.positions()[w as usize], p.masses()[w as usize] / rho0));
-                let (m, n) = moment_matrix(&kernel, &nl.domain, &p.positions()[i], fluid.chain(wall));
-                let (li, w) = guarded_inverse(&m, n);
+                let nb = MomentInputs {
+                    positions: p.positions(),
+                    masses: p.masses(),
+                    densities: p.densities(),
+                    rest_density: rho0,
+                    fluid: nl.fluid_fluid.row(i),
+                    walls: nl.fluid_wall.row(i),
+                };
+                let xi = &p.positions()[i];
+                #[cfg(target_arch = "x86_64")]
+                let (li, w) = if avx {
+                    // SAFETY: the CPU reports AVX
+                    unsafe { correction_of_avx(&kernel, &lk, &nl.domain, xi, &nb) }
+                } else {
+                    correction_of(&kernel, &lk, &nl.domain, xi, &nb)
+                };
+                #[cfg(not(target_arch = "x86_64"))]
+                let (li, w) = correction_of(&kernel, &lk, &nl.domain, xi, &nb);
                 *l = li;
                 (w < 1.0) as u64
             })
@@ -320,6 +471,56 @@ mod tests {
             g += (l * grad) * ((f(xj) - f(&xi)) * vj);
         }
         assert!((g - b).norm() < 1e-10 * b.norm(), "corrected gradient {g:?} vs {b:?}");
+    }
+
+    /// The lane sum gives bitwise the moment matrix and count of the
+    /// scalar one, fluid and wall neighbours, on jittered clouds with pairs
+    /// inside and outside the support.
+    #[test]
+    fn lane_moment_matrix_is_bitwise_the_scalar_one() {
+        fn check<const D: usize>(pts: &[Vector<D>], dx: f64) {
+            for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+                let kernel = Kernel::new(kind, 1.3 * dx, D);
+                let lk = LaneKernel::new(&kernel);
+                let dom = Domain::open(Vector::<D>::zeros());
+                let n = pts.len();
+                let masses: Vec<f64> = (0..n).map(|k| 1000.0 * dx.powi(D as i32) * (1.0 + 1e-3 * k as f64)).collect();
+                let densities: Vec<f64> = (0..n).map(|k| 1000.0 + (k % 7) as f64).collect();
+                for i in (0..n).step_by(3) {
+                    // every other particle counts as wall, in index order
+                    let near: Vec<u32> = (0..n as u32)
+                        .filter(|&j| j as usize != i && (pts[i] - pts[j as usize]).norm() < 2.99 * dx)
+                        .collect();
+                    let fluid: Vec<u32> = near.iter().copied().filter(|j| j % 2 == 0).collect();
+                    let walls: Vec<u32> = near.iter().copied().filter(|j| j % 2 == 1).collect();
+                    let nb = MomentInputs {
+                        positions: pts,
+                        masses: &masses,
+                        densities: &densities,
+                        rest_density: 1000.0,
+                        fluid: &fluid,
+                        walls: &walls,
+                    };
+                    let it = fluid
+                        .iter()
+                        .map(|&j| (pts[j as usize], masses[j as usize] / densities[j as usize]))
+                        .chain(walls.iter().map(|&w| (pts[w as usize], masses[w as usize] / 1000.0)));
+                    let (m0, n0) = moment_matrix(&kernel, &dom, &pts[i], it);
+                    let (m1, n1) = moment_matrix_lanes(&kernel, &lk, &dom, &pts[i], &nb);
+                    assert_eq!(n0, n1);
+                    assert!(m0.iter().zip(m1.iter()).all(|(a, b)| a.to_bits() == b.to_bits()), "{m0:?} {m1:?}");
+                    #[cfg(target_arch = "x86_64")]
+                    if std::arch::is_x86_feature_detected!("avx") {
+                        let a = unsafe { correction_of_avx(&kernel, &lk, &dom, &pts[i], &nb) };
+                        let b = guarded_inverse(&m0, n0);
+                        assert!(a.0.iter().zip(b.0.iter()).all(|(x, y)| x.to_bits() == y.to_bits()));
+                        assert_eq!(a.1.to_bits(), b.1.to_bits());
+                    }
+                }
+            }
+        }
+        check(&lattice_2d(6, 0.1, 0.4, 77), 0.1);
+        check(&lattice_3d(3, 0.1, 0.35), 0.1);
     }
 
     #[test]

@@ -15,9 +15,9 @@ use crate::numerics::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::numerics::neighbours::NeighbourPass;
 use crate::physics::damping::DampingPass;
 use crate::physics::far_field;
-use crate::physics::fluid_rates::{FluidRatesPass, IifSumPass};
+use crate::physics::fluid_rates::{FluidRatesPass, IifSumPass, LaneFlux};
 use crate::physics::gravity::GravityPass;
-use crate::physics::riemann::{ClassicFlux, Flux, RiemannFlux};
+use crate::physics::riemann::{ClassicFlux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
@@ -147,7 +147,7 @@ impl Scheme {
 }
 
 /// The fluid-rates loop monomorphised for the switches.
-fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
+fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
     flux: F,
     ph: &PhysicsConfig,
     sw: &Switches,
@@ -160,6 +160,7 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
+                lanes: true,
                 packed: Vec::new(),
                 xsph: ph.xsph > 0.0,
                 iif: sw.iif,
@@ -179,7 +180,7 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
 }
 
 /// The rate passes of a scene whose formulation has the flux `F`.
-fn rate_passes<const D: usize, F: Flux<D> + 'static>(
+fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
     flux: F,
     ph: &PhysicsConfig,
     sw: &Switches,

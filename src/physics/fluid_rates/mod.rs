@@ -20,14 +20,16 @@
 //! results are bitwise those of the separate loops.
 
 mod iif_sums;
+#[doc(hidden)]
+pub mod lanes;
 mod packed;
 mod pair_loop;
 
 pub use iif_sums::IifSumPass;
+pub use lanes::LaneFlux;
 pub use packed::Packed;
 
 use crate::particles::Vector;
-use crate::physics::riemann::Flux;
 use crate::step::diagnostics::Counters;
 use crate::step::pipeline::{Access, Context, Fields, PairStats, Pass};
 use pair_loop::Consts;
@@ -71,13 +73,16 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     /// Use the AVX build of the pair loop when the CPU has AVX (see
     /// `particle_avx`); false forces the generic x86-64 code (tests).
     pub simd: bool,
+    /// Compute the fluid pairs four at a time (`lanes`); false: one at a
+    /// time (the reference, tests).
+    pub lanes: bool,
     /// Gather the XSPH pair sum (`PairSums::xsph`) for `xsph::XsphPass`.
     pub xsph: bool,
     /// Gather the IIF pair force and virial for [`IifSumPass`].
     pub iif: bool,
 }
 
-impl<const D: usize, F: Flux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
+impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
     for FluidRatesPass<D, F, VISC, ENERGY, KGC>
 {
     fn name(&self) -> &'static str {

@@ -2,10 +2,11 @@
 //! wall neighbours, in list order; and the choice of its compiled variant
 //! (viscous form, instruction set).
 
+use super::lanes::{self, LaneFlux, LaneKernel, SideLanes, F4, LANES};
 use super::packed::Packed;
 use super::{FluidRatesPass, PairSums};
 use crate::particles::Vector;
-use crate::physics::riemann::{Flux, SideState};
+use crate::physics::riemann::SideState;
 use crate::physics::surface_tension::force_law;
 use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use crate::step::pipeline::{Context, Matrix, PairStats, WallSlip};
@@ -16,6 +17,39 @@ pub(super) struct Out<const D: usize> {
     pub(super) de: f64,
     pub(super) stats: PairStats,
     pub(super) sums: PairSums<D>,
+}
+
+/// Pairs per batch of the lane loop (a multiple of `LANES`).
+const BATCH: usize = 4 * LANES;
+
+/// Pairs inside the support, collected for the lane loop: neighbour index,
+/// displacement x_i - x_j and its squared length.
+struct Batch<const D: usize> {
+    j: [u32; BATCH],
+    x: [[f64; BATCH]; D],
+    r2: [f64; BATCH],
+    n: usize,
+}
+
+impl<const D: usize> Batch<D> {
+    #[inline(always)]
+    fn new() -> Self {
+        Self { j: [0; BATCH], x: [[0.0; BATCH]; D], r2: [0.0; BATCH], n: 0 }
+    }
+    /// Fill the last group of lanes with copies of the last pair (computed
+    /// and never added).
+    #[inline(always)]
+    fn pad(&mut self) {
+        let last = self.n - 1;
+        let end = self.n.div_ceil(LANES) * LANES;
+        for m in self.n..end {
+            self.j[m] = self.j[last];
+            for a in 0..D {
+                self.x[a][m] = self.x[a][last];
+            }
+            self.r2[m] = self.r2[last];
+        }
+    }
 }
 
 /// The IIF term of one pair with the operations of `IifPass` (which takes
@@ -58,6 +92,7 @@ pub(super) struct Consts {
     /// rounding, with a margin of 1e-9 relative): the IIF term is computed
     /// for the pairs between max_r2 and it, which the rest of the loop skips.
     iif_band2: f64,
+    lane_kernel: LaneKernel,
 }
 
 impl Consts {
@@ -82,6 +117,7 @@ impl Consts {
             min_r: 1e-6 * ctx.kernel.h,
             inv_h: 1.0 / ctx.kernel.h,
             iif_band2: max_r2 * (1.0 + 1e-9),
+            lane_kernel: LaneKernel::new(&ctx.kernel),
         }
     }
 }
@@ -97,7 +133,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
     #[target_feature(enable = "avx")]
     fn particle_avx<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
-        F: Flux<D>,
+        F: LaneFlux<D>,
     {
         self.particle::<MC>(ctx, k, pk, i)
     }
@@ -116,7 +152,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         i: usize,
     ) -> Out<D>
     where
-        F: Flux<D>,
+        F: LaneFlux<D>,
     {
         if VISC && k.mc {
             self.particle_isa::<true>(avx, ctx, k, pk, i)
@@ -135,7 +171,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         i: usize,
     ) -> Out<D>
     where
-        F: Flux<D>,
+        F: LaneFlux<D>,
     {
         #[cfg(target_arch = "x86_64")]
         if avx {
@@ -151,13 +187,12 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
     #[inline(always)]
     fn particle<const MC: bool>(&self, ctx: &Context<D>, k: &Consts, pk: &[Packed<D>], i: usize) -> Out<D>
     where
-        F: Flux<D>,
+        F: LaneFlux<D>,
     {
         let nl = &ctx.neighbours;
         let kernel = &ctx.kernel;
         let prm = &ctx.params;
-        let (h, min_r2, max_r2, av, mu2, tensile, inv_w_dx) =
-            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.tensile, k.inv_w_dx);
+        let (h, min_r2, max_r2, av, mu2) = (k.h, k.min_r2, k.max_r2, k.av, k.mu2);
 
         let qi = &pk[i];
         let xi = qi.x;
@@ -170,8 +205,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             stats: PairStats::default(),
             sums: PairSums::default(),
         };
-        let (xsph, iif, s_ff) = (k.xsph, k.iif, k.s_ff);
-        let iif_wall = iif && k.s_fw != 0.0;
+        let iif_wall = k.iif && k.s_fw != 0.0;
         let mut wall_sum = 0.0;
         // Performance: one test per pair instead of one per axis (most
         // scenes have no periodic axis).
@@ -181,85 +215,10 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         let (mut best_r2, mut best_j) = (f64::INFINITY, u32::MAX);
 
         // fluid neighbours
-        for &j in nl.fluid_fluid.row(i) {
-            let jj = j;
-            let j = j as usize;
-            let q = &pk[j];
-            let x_ij = disp(&q.x);
-            let r2 = x_ij.norm_squared();
-            if r2 < best_r2 {
-                best_r2 = r2;
-                best_j = jj;
-            }
-            if r2 >= max_r2 {
-                if iif && r2 < k.iif_band2 {
-                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
-                }
-                continue;
-            }
-            if r2 < min_r2 {
-                out.stats.coincident += 1;
-                if iif {
-                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
-                }
-                continue;
-            }
-            let r = r2.sqrt();
-            if iif {
-                iif_pair(&mut out.sums, k, s_ff, &x_ij, r);
-            }
-            let e_ij = x_ij / r;
-            // W and its gradient once per pair, sharing the polynomial
-            let (w, dw_r) = kernel.w_dw_over_r(r);
-            let grad = x_ij * dw_r;
-            let rho_j = q.rho;
-            let sj = q.side();
-            let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
-            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
-            let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
-            let m_j = q.m;
-            let v_ij = si.v - sj.v;
-            let pi = if av {
-                monaghan_pi(prm.av_alpha, prm.av_beta, &v_ij, &x_ij, r2, h, 0.5 * (si.c + sj.c), 0.5 * (si.rho + rho_j))
-            } else {
-                0.0
-            };
-            // Monaghan 2000 artificial pressure against clumping (off: 0)
-            let tc = if tensile {
-                let f = w * inv_w_dx;
-                let f2 = f * f;
-                (qi.tens + q.tens) * f2 * f2
-            } else {
-                0.0
-            };
-            if xsph {
-                out.sums.xsph += fl.xsph * (q.vol * w);
-            }
-            out.drho += m_j * fl.cont.dot(&g_tilde);
-            out.acc -= g_bar * (m_j * (fl.press + pi + tc));
-            if ENERGY {
-                // the artificial pressure is a pair force like the pressure:
-                // its work is exchanged with e too (left out, it was the
-                // energy a drop impact gained: +1% of the impact kinetic
-                // energy by t* = 1, +9% with the gradient correction)
-                out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
-            }
-            if VISC {
-                if MC {
-                    // force along x_ij: also damps irrotational strain
-                    let c = monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, rho_j, r2, h);
-                    out.acc += grad * (m_j * c);
-                    if ENERGY {
-                        out.de -= 0.5 * m_j * c * v_ij.dot(&grad);
-                    }
-                } else {
-                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
-                    out.acc += v_ij * (m_j * k);
-                    if ENERGY {
-                        out.de -= 0.5 * m_j * k * v_ij.norm_squared();
-                    }
-                }
-            }
+        if self.lanes {
+            self.fluid_pairs_lanes::<MC>(ctx, k, pk, i, &mut out, &mut best_r2, &mut best_j);
+        } else {
+            self.fluid_pairs::<MC>(ctx, k, pk, i, &mut out, &mut best_r2, &mut best_j);
         }
 
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
@@ -357,5 +316,328 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         out.stats.max_wall_sum = wall_sum;
         out.stats.wall_particle = i as u32;
         out
+    }
+
+    /// The fluid pairs of particle i, one at a time: the reference of
+    /// [`Self::fluid_pairs_lanes`] (`lanes = false`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fluid_pairs<const MC: bool>(
+        &self,
+        ctx: &Context<D>,
+        k: &Consts,
+        pk: &[Packed<D>],
+        i: usize,
+        out: &mut Out<D>,
+        best_r2: &mut f64,
+        best_j: &mut u32,
+    ) where
+        F: LaneFlux<D>,
+    {
+        let nl = &ctx.neighbours;
+        let kernel = &ctx.kernel;
+        let prm = &ctx.params;
+        let (h, min_r2, max_r2, av, mu2, tensile, inv_w_dx) =
+            (k.h, k.min_r2, k.max_r2, k.av, k.mu2, k.tensile, k.inv_w_dx);
+        let qi = &pk[i];
+        let xi = qi.x;
+        let si = qi.side();
+        let li: Matrix<D> = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
+        let (xsph, iif, s_ff) = (k.xsph, k.iif, k.s_ff);
+        let periodic = nl.domain.any_periodic();
+        let disp = |xj: &Vector<D>| if periodic { nl.domain.displacement(&xi, xj) } else { xi - xj };
+        for &j in nl.fluid_fluid.row(i) {
+            let jj = j;
+            let j = j as usize;
+            let q = &pk[j];
+            let x_ij = disp(&q.x);
+            let r2 = x_ij.norm_squared();
+            if r2 < *best_r2 {
+                *best_r2 = r2;
+                *best_j = jj;
+            }
+            if r2 >= max_r2 {
+                if iif && r2 < k.iif_band2 {
+                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                }
+                continue;
+            }
+            if r2 < min_r2 {
+                out.stats.coincident += 1;
+                if iif {
+                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                }
+                continue;
+            }
+            let r = r2.sqrt();
+            if iif {
+                iif_pair(&mut out.sums, k, s_ff, &x_ij, r);
+            }
+            let e_ij = x_ij / r;
+            // W and its gradient once per pair, sharing the polynomial
+            let (w, dw_r) = kernel.w_dw_over_r(r);
+            let grad = x_ij * dw_r;
+            let rho_j = q.rho;
+            let sj = q.side();
+            let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
+            let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
+            let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
+            let m_j = q.m;
+            let v_ij = si.v - sj.v;
+            let pi = if av {
+                monaghan_pi(prm.av_alpha, prm.av_beta, &v_ij, &x_ij, r2, h, 0.5 * (si.c + sj.c), 0.5 * (si.rho + rho_j))
+            } else {
+                0.0
+            };
+            // Monaghan 2000 artificial pressure against clumping (off: 0)
+            let tc = if tensile {
+                let f = w * inv_w_dx;
+                let f2 = f * f;
+                (qi.tens + q.tens) * f2 * f2
+            } else {
+                0.0
+            };
+            if xsph {
+                out.sums.xsph += fl.xsph * (q.vol * w);
+            }
+            out.drho += m_j * fl.cont.dot(&g_tilde);
+            out.acc -= g_bar * (m_j * (fl.press + pi + tc));
+            if ENERGY {
+                // the artificial pressure is a pair force like the pressure:
+                // its work is exchanged with e too (left out, it was the
+                // energy a drop impact gained: +1% of the impact kinetic
+                // energy by t* = 1, +9% with the gradient correction)
+                out.de += m_j * (fl.press + pi + tc) * fl.work.dot(&g_bar);
+            }
+            if VISC {
+                if MC {
+                    // force along x_ij: also damps irrotational strain
+                    let c = monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, rho_j, r2, h);
+                    out.acc += grad * (m_j * c);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * c * v_ij.dot(&grad);
+                    }
+                } else {
+                    let k = morris_factor(mu2, &x_ij, &grad, si.rho, rho_j, r2, h);
+                    out.acc += v_ij * (m_j * k);
+                    if ENERGY {
+                        out.de -= 0.5 * m_j * k * v_ij.norm_squared();
+                    }
+                }
+            }
+        }
+    }
+
+    /// The fluid pairs of particle i, four at a time (see `super::lanes`):
+    /// the distance tests, the closest pair and the IIF terms of the pairs
+    /// outside the support one entry at a time in list order, then the
+    /// pairs inside the support in batches, their terms computed on lanes
+    /// and added to the sums one pair after the other in list order, so
+    /// that every sum is bitwise that of [`Self::fluid_pairs`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fluid_pairs_lanes<const MC: bool>(
+        &self,
+        ctx: &Context<D>,
+        k: &Consts,
+        pk: &[Packed<D>],
+        i: usize,
+        out: &mut Out<D>,
+        best_r2: &mut f64,
+        best_j: &mut u32,
+    ) where
+        F: LaneFlux<D>,
+    {
+        let nl = &ctx.neighbours;
+        let (min_r2, max_r2, band2) = (k.min_r2, k.max_r2, k.iif_band2);
+        let xi = pk[i].x;
+        let (iif, s_ff) = (k.iif, k.s_ff);
+        let periodic = nl.domain.any_periodic();
+        let disp = |xj: &Vector<D>| if periodic { nl.domain.displacement(&xi, xj) } else { xi - xj };
+        let mut batch = Batch::<D>::new();
+        let (mut best, mut best_at) = (*best_r2, *best_j);
+        let mut coincident = 0u64;
+        for &j in nl.fluid_fluid.row(i) {
+            let x_ij = disp(&pk[j as usize].x);
+            let r2 = x_ij.norm_squared();
+            if r2 < best {
+                best = r2;
+                best_at = j;
+            }
+            // Performance: each entry is written and kept only if it is
+            // inside the support, without a branch on the distance (the
+            // skin entries come in no predictable order)
+            let n = batch.n;
+            batch.j[n] = j;
+            for a in 0..D {
+                batch.x[a][n] = x_ij[a];
+            }
+            batch.r2[n] = r2;
+            let inside = (r2 < max_r2) & (r2 >= min_r2);
+            batch.n = n + inside as usize;
+            coincident += (r2 < min_r2) as u64;
+            // the IIF term of a pair outside the support band or coincident
+            // (rare), after those of the pairs before it
+            if iif & !inside & (r2 < band2) {
+                if batch.n > 0 {
+                    batch.pad();
+                    self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
+                    batch.n = 0;
+                }
+                iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+            }
+            if batch.n == BATCH {
+                self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
+                batch.n = 0;
+            }
+        }
+        if batch.n > 0 {
+            batch.pad();
+            self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
+        }
+        out.stats.coincident += coincident;
+        (*best_r2, *best_j) = (best, best_at);
+    }
+
+    /// The terms of the batched pairs of particle i (`batch.n` of them, the
+    /// entries after them up to a multiple of `LANES` copies of the last),
+    /// added to `out` in batch order.
+    #[inline(always)]
+    fn fluid_batch<const MC: bool>(
+        &self,
+        ctx: &Context<D>,
+        k: &Consts,
+        pk: &[Packed<D>],
+        i: usize,
+        batch: &Batch<D>,
+        out: &mut Out<D>,
+    ) where
+        F: LaneFlux<D>,
+    {
+        let prm = &ctx.params;
+        let lk = k.lane_kernel;
+        let s = F4::splat;
+        let (av, tensile, xsph, iif, h, mu2, min_r) = (k.av, k.tensile, k.xsph, k.iif, k.h, k.mu2, k.min_r);
+        let qi = &pk[i];
+        let si = SideLanes { v: lanes::vsplat(&qi.v), rho: s(qi.rho), p: s(qi.p), c: s(qi.c), p_rho2: s(qi.p_rho2) };
+        let li = if KGC { ctx.correction[i] } else { Matrix::<D>::identity() };
+        let li4: lanes::M4x<D> = std::array::from_fn(|r| std::array::from_fn(|c| s(li[(r, c)])));
+        let gravity = lanes::vsplat(&prm.gravity);
+        // the sums in locals for the pair loop
+        let (mut drho, mut acc, mut de) = (out.drho, out.acc, out.de);
+        let (mut xs, mut force, mut virial) = (out.sums.xsph, out.sums.force, out.sums.virial);
+        let mut g0 = 0;
+        while g0 < batch.n {
+            let q: [&Packed<D>; LANES] = std::array::from_fn(|l| &pk[batch.j[g0 + l] as usize]);
+            macro_rules! gather {
+                ($f:ident) => {
+                    F4([q[0].$f, q[1].$f, q[2].$f, q[3].$f])
+                };
+            }
+            let x_ij: lanes::V4<D> = std::array::from_fn(|a| F4(std::array::from_fn(|l| batch.x[a][g0 + l])));
+            let r2 = F4(std::array::from_fn(|l| batch.r2[g0 + l]));
+            let r = r2.sqrt();
+            let e_ij = lanes::vdiv(&x_ij, r);
+            let (w, dw_r) = lk.w_dw_over_r(r);
+            let grad = lanes::vscale(&x_ij, dw_r);
+            let sj = SideLanes {
+                v: std::array::from_fn(|a| F4([q[0].v[a], q[1].v[a], q[2].v[a], q[3].v[a]])),
+                rho: gather!(rho),
+                p: gather!(p),
+                c: gather!(c),
+                p_rho2: gather!(p_rho2),
+            };
+            let (g_tilde, g_bar) = if KGC {
+                let js: [usize; LANES] = std::array::from_fn(|l| batch.j[g0 + l] as usize);
+                let sum: lanes::M4x<D> = std::array::from_fn(|rr| {
+                    std::array::from_fn(|c| li4[rr][c] + F4(std::array::from_fn(|l| ctx.correction[js[l]][(rr, c)])))
+                });
+                (lanes::matvec(&li4, &grad), lanes::vscale(&lanes::matvec(&sum, &grad), s(0.5)))
+            } else {
+                (grad, grad)
+            };
+            let dp_static =
+                if prm.hydrostatic_balance { s(0.5) * (si.rho + sj.rho) * lanes::dot(&gravity, &x_ij) } else { s(0.0) };
+            let fl = self.flux.pair_lanes(&si, &sj, &e_ij, dp_static);
+            let m_j = gather!(m);
+            let v_ij = lanes::vsub(&si.v, &sj.v);
+            let pi = if av {
+                lanes::monaghan_pi(
+                    prm.av_alpha,
+                    prm.av_beta,
+                    &v_ij,
+                    &x_ij,
+                    r2,
+                    h,
+                    s(0.5) * (si.c + sj.c),
+                    s(0.5) * (si.rho + sj.rho),
+                )
+            } else {
+                s(0.0)
+            };
+            let tc = if tensile {
+                let f = w * s(k.inv_w_dx);
+                let f2 = f * f;
+                (s(qi.tens) + gather!(tens)) * f2 * f2
+            } else {
+                s(0.0)
+            };
+            let xsph_t = if xsph { lanes::vscale(&fl.xsph, gather!(vol) * w) } else { [s(0.0); D] };
+            let drho_t = m_j * lanes::dot(&fl.cont, &g_tilde);
+            let pf = m_j * (fl.press + pi + tc);
+            let acc_t = lanes::vscale(&g_bar, pf);
+            let de_t = if ENERGY { pf * lanes::dot(&fl.work, &g_bar) } else { s(0.0) };
+            let (visc_t, visc_de) = if VISC {
+                if MC {
+                    let c = lanes::monaghan_cleary_factor(mu2, &v_ij, &x_ij, si.rho, sj.rho, r2, h);
+                    let de = if ENERGY { s(0.5) * m_j * c * lanes::dot(&v_ij, &grad) } else { s(0.0) };
+                    (lanes::vscale(&grad, m_j * c), de)
+                } else {
+                    let kf = lanes::morris_factor(mu2, &x_ij, &grad, si.rho, sj.rho, r2, h);
+                    let de = if ENERGY { s(0.5) * m_j * kf * lanes::dot(&v_ij, &v_ij) } else { s(0.0) };
+                    (lanes::vscale(&v_ij, m_j * kf), de)
+                }
+            } else {
+                ([s(0.0); D], s(0.0))
+            };
+            let (iif_f, iif_v, iif_on) = if iif {
+                let f = s(k.s_ff) * lanes::force_law(r * s(k.inv_h));
+                (lanes::vscale(&x_ij, f / r), f * r, r.gt(s(min_r)))
+            } else {
+                ([s(0.0); D], s(0.0), r.lt(s(0.0)))
+            };
+            // the sums, pair by pair in list order
+            for l in 0..LANES.min(batch.n - g0) {
+                if iif && iif_on.get(l) {
+                    for a in 0..D {
+                        force[a] += iif_f[a].0[l];
+                    }
+                    virial += iif_v.0[l];
+                }
+                if xsph {
+                    for a in 0..D {
+                        xs[a] += xsph_t[a].0[l];
+                    }
+                }
+                drho += drho_t.0[l];
+                for a in 0..D {
+                    acc[a] -= acc_t[a].0[l];
+                }
+                if ENERGY {
+                    de += de_t.0[l];
+                }
+                if VISC {
+                    for a in 0..D {
+                        acc[a] += visc_t[a].0[l];
+                    }
+                    if ENERGY {
+                        de -= visc_de.0[l];
+                    }
+                }
+            }
+            g0 += LANES;
+        }
+        (out.drho, out.acc, out.de) = (drho, acc, de);
+        (out.sums.xsph, out.sums.force, out.sums.virial) = (xs, force, virial);
     }
 }

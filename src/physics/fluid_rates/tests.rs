@@ -4,7 +4,7 @@ use super::*;
 use crate::numerics::kernel::KernelKind;
 use crate::particles::Vector;
 use crate::physics::riemann::{ClassicFlux, RiemannFlux};
-use crate::physics::riemann::SideState;
+use crate::physics::riemann::{Flux, SideState};
 use crate::scene::{Formulation, PhysicsConfig, SceneConfig};
 use crate::step::pipeline::{Context, Pass};
 use crate::step::simulation::Simulation;
@@ -62,7 +62,7 @@ fn stepped_with(physics: PhysicsConfig, kernel: KernelKind, steps: usize) -> Sim
     sim
 }
 
-fn rates_bits<F: Flux<2>, const VISC: bool, const ENERGY: bool>(
+fn rates_bits<F: LaneFlux<2>, const VISC: bool, const ENERGY: bool>(
     flux: F,
     simd: bool,
     sim: &mut Simulation<2>,
@@ -74,6 +74,7 @@ fn rates_bits<F: Flux<2>, const VISC: bool, const ENERGY: bool>(
         tensile: true,
         wall_velocity: VISC,
         simd,
+        lanes: true,
         xsph: false,
         iif: false,
     };
@@ -129,7 +130,8 @@ fn reference_xsph<F: Flux<2>>(flux: F, ctx: &mut Context<2>) {
             let r = r2.sqrt();
             let sj = state(j);
             let dp_static = if balance { 0.5 * (si.rho + sj.rho) * g.dot(&x_ij) } else { 0.0 };
-            s += flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (p.masses()[j] / p.densities()[j] * kernel.w(r));
+            s +=
+                flux.xsph_velocity(&si, &sj, &(x_ij / r), dp_static) * (p.masses()[j] / p.densities()[j] * kernel.w(r));
         }
         ctx.rates.xsph[i] += s * eps2;
     }
@@ -181,5 +183,212 @@ fn fused_xsph_and_iif_sums_match_the_separate_loops_bitwise() {
         assert_eq!(fused.1, separate.1, "XSPH velocity, {kernel:?}");
         let vbits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(vbits(&fused.2), vbits(&separate.2), "virial pressure, {kernel:?}");
+    }
+}
+
+/// Every output of the fluid-rates pass as bits: rates, pair sums, pair
+/// statistics.
+#[allow(clippy::too_many_arguments)]
+fn pass_bits<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool>(
+    flux: F,
+    simd: bool,
+    lanes: bool,
+    sim: &mut Simulation<D>,
+) -> Vec<u64> {
+    let (xsph, iif) = (!sim.ctx.pair_sums.is_empty() && sim.ctx.params.xsph > 0.0, sim.ctx.params.s_ff > 0.0);
+    let mut pass = FluidRatesPass::<D, F, VISC, ENERGY, KGC> {
+        flux,
+        packed: Vec::new(),
+        walls: true,
+        tensile: true,
+        wall_velocity: VISC && !sim.ctx.wall_velocity.is_empty(),
+        simd,
+        lanes,
+        xsph,
+        iif,
+    };
+    sim.ctx.rates.zero();
+    pass.run(&mut sim.ctx).unwrap();
+    let r = &sim.ctx.rates;
+    let mut bits: Vec<u64> = r.drho.iter().map(|v| v.to_bits()).collect();
+    bits.extend(r.acc.iter().flat_map(|a| a.iter().map(|v| v.to_bits()).collect::<Vec<_>>()));
+    bits.extend(r.de.iter().map(|v| v.to_bits()));
+    for q in &sim.ctx.pair_sums {
+        bits.extend(q.xsph.iter().chain(q.force.iter()).map(|v| v.to_bits()));
+        bits.push(q.virial.to_bits());
+    }
+    let st = sim.ctx.pair_stats;
+    bits.extend([st.min_r2.to_bits(), st.pair.0 as u64, st.pair.1 as u64, st.max_wall_sum.to_bits()]);
+    bits.extend([st.wall_particle as u64, st.coincident]);
+    bits
+}
+
+/// The lane loop and the one-pair-at-a-time loop give bitwise the same
+/// outputs, in the AVX and the generic builds, for each flux, viscous form,
+/// energy and gradient-correction switch, with the XSPH and IIF sums.
+#[test]
+fn lane_and_scalar_pair_loops_agree_bitwise() {
+    use crate::physics::surface_tension::SurfaceTensionModel;
+    use crate::physics::viscosity::ViscosityModel;
+    fn check<F: LaneFlux<2>, const VISC: bool, const ENERGY: bool, const KGC: bool>(
+        flux: F,
+        sim: &mut Simulation<2>,
+        what: &str,
+    ) {
+        let reference = pass_bits::<2, F, VISC, ENERGY, KGC>(flux, false, false, sim);
+        assert!(reference.iter().any(|&b| b != 0));
+        for simd in [false, true] {
+            assert_eq!(reference, pass_bits::<2, F, VISC, ENERGY, KGC>(flux, simd, true, sim), "{what}, simd {simd}");
+        }
+    }
+    let classic = PhysicsConfig {
+        formulation: Formulation::Classic,
+        artificial_viscosity: 0.1,
+        artificial_viscosity_beta: 0.05,
+        gravity: vec![0.0, -9.81],
+        sound_speed: Some(20.0),
+        tensile_correction: 0.2,
+        energy: true,
+        ..PhysicsConfig::default()
+    };
+    for kernel in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+        let mut sim = stepped_with(classic.clone(), kernel, 30);
+        check::<_, false, true, false>(ClassicFlux, &mut sim, "classic, energy");
+        check::<_, false, false, false>(ClassicFlux, &mut sim, "classic");
+        let riemann = PhysicsConfig {
+            formulation: Formulation::Riemann,
+            viscosity: Some(1e-3),
+            gradient_correction: true,
+            xsph: 0.3,
+            surface_tension: Some(0.0728),
+            surface_tension_model: SurfaceTensionModel::IifPaper,
+            gravity: vec![0.0, -9.81],
+            sound_speed: Some(20.0),
+            tensile_correction: 0.2,
+            energy: true,
+            ..PhysicsConfig::default()
+        };
+        let mut sim = stepped_with(riemann.clone(), kernel, 20);
+        for eta in [Some(3.0), None] {
+            let f = RiemannFlux { eta };
+            check::<_, true, false, true>(f, &mut sim, "riemann, morris, kgc, xsph, iif");
+            check::<_, true, true, true>(f, &mut sim, "riemann, morris, energy, kgc");
+            check::<_, false, false, false>(f, &mut sim, "riemann");
+        }
+        let mc = PhysicsConfig {
+            viscosity_model: ViscosityModel::MonaghanCleary,
+            energy: true,
+            hydrostatic_balance: false,
+            ..riemann
+        };
+        let mut sim = stepped_with(mc, kernel, 20);
+        check::<_, true, true, true>(RiemannFlux { eta: Some(3.0) }, &mut sim, "riemann, monaghan-cleary, energy");
+    }
+}
+
+/// The same in 3D and across a periodic boundary.
+#[test]
+fn lane_and_scalar_pair_loops_agree_bitwise_in_3d_and_periodic() {
+    // 3D: a jittered block of 6^3 particles on a floor of two layers
+    let dx = 0.01;
+    let mut seed = 3u64;
+    let mut jitter = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2 * dx
+    };
+    let mut fluid = Vec::new();
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                fluid.push(Vector::<3>::new(
+                    (i as f64 + 0.5) * dx + jitter(),
+                    (j as f64 + 0.5) * dx + jitter(),
+                    (k as f64 + 0.5) * dx + jitter(),
+                ));
+            }
+        }
+    }
+    let mut walls = Vec::new();
+    for i in -3..9 {
+        for j in -3..9 {
+            for k in -3..0 {
+                walls.push(Vector::<3>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx, (k as f64 + 0.5) * dx));
+            }
+        }
+    }
+    let nf = fluid.len();
+    let physics = PhysicsConfig {
+        formulation: Formulation::Riemann,
+        viscosity: Some(1e-3),
+        gradient_correction: true,
+        xsph: 0.3,
+        gravity: vec![0.0, 0.0, -9.81],
+        sound_speed: Some(20.0),
+        tensile_correction: 0.2,
+        ..PhysicsConfig::default()
+    };
+    let scene = SceneConfig {
+        dx,
+        smoothing_ratio: 1.3,
+        kernel: KernelKind::CubicSpline,
+        rest_density: 1000.0,
+        fluid_velocities: vec![Vector::<3>::zeros(); nf],
+        fluid_densities: vec![1000.0; nf],
+        fluid_masses: vec![1000.0 * dx * dx * dx; nf],
+        fluid_positions: fluid,
+        wall_positions: walls,
+        domain: None,
+        periodic: [false; 3],
+        physics,
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    for _ in 0..15 {
+        sim.step().unwrap();
+    }
+    let f = RiemannFlux { eta: Some(3.0) };
+    let reference = pass_bits::<3, _, true, false, true>(f, false, false, &mut sim);
+    for simd in [false, true] {
+        assert_eq!(reference, pass_bits::<3, _, true, false, true>(f, simd, true, &mut sim), "3D, simd {simd}");
+    }
+
+    // periodic in x: a jittered 2D strip whose neighbours wrap around
+    let mut fluid = Vec::new();
+    let mut vel = Vec::new();
+    for i in 0..16 {
+        for j in 0..6 {
+            fluid.push(Vector::<2>::new((i as f64 + 0.5) * dx + jitter(), (j as f64 + 0.5) * dx + jitter()));
+            vel.push(Vector::<2>::new(0.3 * (j as f64 * 0.7).sin(), 0.2 * (i as f64 * 0.4).cos()));
+        }
+    }
+    let nf = fluid.len();
+    let physics = PhysicsConfig {
+        formulation: Formulation::Riemann,
+        viscosity: Some(1e-3),
+        xsph: 0.3,
+        gravity: vec![0.0, 0.0],
+        sound_speed: Some(20.0),
+        ..PhysicsConfig::default()
+    };
+    let scene = SceneConfig {
+        dx,
+        smoothing_ratio: 1.3,
+        kernel: KernelKind::WendlandC2,
+        rest_density: 1000.0,
+        fluid_velocities: vel,
+        fluid_densities: vec![1000.0; nf],
+        fluid_masses: vec![1000.0 * dx * dx; nf],
+        fluid_positions: fluid,
+        wall_positions: vec![],
+        domain: Some((Vector::<2>::new(0.0, -0.5), Vector::<2>::new(16.0 * dx, 0.5))),
+        periodic: [true, false],
+        physics,
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let reference = pass_bits::<2, _, true, false, false>(f, false, false, &mut sim);
+    for simd in [false, true] {
+        assert_eq!(reference, pass_bits::<2, _, true, false, false>(f, simd, true, &mut sim), "periodic, simd {simd}");
     }
 }
