@@ -163,6 +163,10 @@ pub struct Context<const D: usize> {
     /// before it is refreshed, so between evaluations a post-step pass may
     /// use it as scratch (shifting).
     pub packed: Vec<crate::physics::fluid_rates::Packed<D>>,
+    /// Pair sums the fluid-rates loop gathers for the XSPH and IIF passes
+    /// (fluid only); empty unless one of them is on. Scratch: rewritten at
+    /// every evaluation.
+    pub pair_sums: Vec<crate::physics::fluid_rates::PairSums<D>>,
     pub counters: Counters,
     /// From the last fluid-rates evaluation.
     pub pair_stats: PairStats,
@@ -218,10 +222,12 @@ impl Fields {
     pub const CONSERVATIVE: Self = Self(1 << 13);
     /// The packed pair inputs of the fluid pair loop (`Context::packed`).
     pub const PACKED: Self = Self(1 << 14);
+    /// The XSPH and IIF pair sums the fluid-rates loop gathers.
+    pub const PAIR_SUMS: Self = Self(1 << 15);
     /// The rates [`Pipeline::evaluate`] zeroes before the passes add to them.
     pub const RATES: Self = Self(Self::DRHO.0 | Self::ACC.0 | Self::DE.0 | Self::XSPH.0);
 
-    const NAMES: [&'static str; 15] = [
+    const NAMES: [&'static str; 16] = [
         "fluid state",
         "neighbour lists",
         "wall state",
@@ -237,6 +243,7 @@ impl Fields {
         "XSPH velocity",
         "conservative force",
         "packed pair inputs",
+        "pair sums",
     ];
 
     pub const fn or(self, other: Self) -> Self {

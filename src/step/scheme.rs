@@ -15,13 +15,13 @@ use crate::numerics::corrections::{GradientCorrectionPass, ShepardPass};
 use crate::numerics::neighbours::NeighbourPass;
 use crate::physics::damping::DampingPass;
 use crate::physics::far_field;
-use crate::physics::fluid_rates::FluidRatesPass;
+use crate::physics::fluid_rates::{FluidRatesPass, IifSumPass, LaneFlux};
 use crate::physics::gravity::GravityPass;
-use crate::physics::riemann::{ClassicFlux, Flux, RiemannFlux};
+use crate::physics::riemann::{ClassicFlux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
-    IifPass, SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
+    SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
 };
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
@@ -153,7 +153,7 @@ impl Scheme {
 }
 
 /// The fluid-rates loop monomorphised for the switches.
-fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
+fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
     flux: F,
     ph: &PhysicsConfig,
     sw: &Switches,
@@ -166,6 +166,9 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
+                lanes: true,
+                xsph: ph.xsph > 0.0,
+                iif: sw.iif,
             })
         };
     }
@@ -182,7 +185,7 @@ fn fluid_rates_pass<const D: usize, F: Flux<D> + 'static>(
 }
 
 /// The rate passes of a scene whose formulation has the flux `F`.
-fn rate_passes<const D: usize, F: Flux<D> + 'static>(
+fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
     flux: F,
     ph: &PhysicsConfig,
     sw: &Switches,
@@ -210,7 +213,8 @@ fn rate_passes<const D: usize, F: Flux<D> + 'static>(
         passes.push(Box::new(GravityPass));
     }
     if sw.iif {
-        passes.push(Box::new(IifPass { conservative: sw.xsph_force }));
+        // the pair sums are gathered by the fluid-rates loop
+        passes.push(Box::new(IifSumPass { conservative: sw.xsph_force }));
     }
     if let Some(params) = sw.csf {
         passes.push(Box::new(CsfNormalPass { params }));
@@ -220,7 +224,7 @@ fn rate_passes<const D: usize, F: Flux<D> + 'static>(
         passes.push(Box::new(SurfaceEnergyPass::new(params)));
     }
     if ph.xsph > 0.0 {
-        passes.push(Box::new(XsphPass::new(flux)));
+        passes.push(Box::new(XsphPass));
     }
     if sw.xsph_force {
         let far_field_r2 = ph.far_field_radius.map_or(f64::INFINITY, |r| r * r);
