@@ -197,7 +197,6 @@ fn pass_bits<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: boo
     let (xsph, iif) = (!sim.ctx.pair_sums.is_empty() && sim.ctx.params.xsph > 0.0, sim.ctx.params.s_ff > 0.0);
     let mut pass = FluidRatesPass::<D, F, VISC, ENERGY, KGC> {
         flux,
-        packed: Vec::new(),
         walls: true,
         tensile: true,
         wall_velocity: VISC && !sim.ctx.wall_velocity.is_empty(),
