@@ -173,7 +173,10 @@ def test_surface_tension_off_is_absent(model):
 
 def test_each_model_has_its_own_passes():
     csf = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4))
-    iif = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper"))
+    # the IIF at a calibrated kernel and h/dx (the default Wendland h = 1.6 dx
+    # has no IIF calibration and warns; test_unmeasured_iif_combination_warns)
+    iif = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper",
+                                                kernel="cubic", smoothing_ratio=1.3))
     assert [n for n, _ in csf.passes() if "surface" in n] == ["surface_normal", "surface_force"]
     assert [n for n, _ in iif.passes() if "surface" in n] == ["surface_tension"]
     assert csf.virial_pressures is None and iif.curvatures is None

@@ -89,7 +89,10 @@ def test_engine_momentum_is_conserved_by_the_iif():
     to round-off, so the core applies f_ji = -f_ij."""
     import dropsph
 
-    sc = dropsph.scenes.static_drop(2, 1e-3, 1e-4, viscosity=0.0, surface_tension_model="iif_paper")
+    # a calibrated kernel and h/dx: the pair antisymmetry does not depend on
+    # the kernel, and the default Wendland h = 1.6 dx has no IIF calibration
+    sc = dropsph.scenes.static_drop(2, 1e-3, 1e-4, viscosity=0.0, surface_tension_model="iif_paper",
+                                    kernel="cubic", smoothing_ratio=1.3)
     sim = dropsph.Simulation(sc)
     sim.step(50)
     nf = sim.n_fluid
