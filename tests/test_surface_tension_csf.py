@@ -251,22 +251,31 @@ def _impact_series(theta, t_end):
     Returns t*, D* of the main liquid (clusters of at least 10% of the
     particles, so that single particles left on the wall do not count), the
     lowest main-liquid height above the wall in h, and the share of the
-    particles in the largest cluster."""
+    particles in the largest cluster; and the run's diagnostics()."""
     sc = scenes.drop_impact(we=10, resolution=20, contact_angle=theta, sound_speed=10.0,
                             surface_tension_model="csf", shifting=2.0)
     sim = dropsph.Simulation(sc)
     ti, ts, dx, D = sc.meta["impact_time"], sc.meta["time_scale"], sc.dx, sc.meta["diameter"]
     h, nf = sim.smoothing_length, sim.n_fluid
-    rows = []
-    for k in range(1, int(2 * t_end) + 1):
-        sim.run(ti + 0.5 * k * ts)
-        x = np.asarray(sim.positions)[:nf]
-        labels = analysis.fluid_clusters(x, 2 * h)
-        main = (np.bincount(labels) >= 0.1 * nf)[labels]
-        band = main & (x[:, -1] < 1.5 * dx)
-        d = (x[band, 0].max() - x[band, 0].min() + dx) / D if band.any() else 0.0
-        rows.append((0.5 * k, d, x[main, -1].min() / h, np.bincount(labels).max() / nf))
-    return np.array(rows)
+    rows, last_chunk_warnings = [], 0
+    # After the spread the retracting rim brings a few particle pairs below
+    # the 0.4 dx warning for some dozens of steps, and they separate again
+    # (measured, 2026-12-17: 160 deg, 39 of 23021 steps at t* = 14.5,
+    # closest 0.389 dx; 90 deg, 270 of 15439 steps in two episodes at
+    # t* = 8.5-9.5, closest 0.324 dx; the error is at 0.1 dx). Expected, so
+    # asserted here; test_low_we_impact_pair_approach_is_bounded bounds it.
+    with pytest.warns(dropsph.StabilityWarning, match=r"dx apart \(warning below 0\.4 dx\)"):
+        for k in range(1, int(2 * t_end) + 1):
+            before = sim.diagnostics()["pair_distance_warnings"]
+            sim.run(ti + 0.5 * k * ts)
+            last_chunk_warnings = sim.diagnostics()["pair_distance_warnings"] - before
+            x = np.asarray(sim.positions)[:nf]
+            labels = analysis.fluid_clusters(x, 2 * h)
+            main = (np.bincount(labels) >= 0.1 * nf)[labels]
+            band = main & (x[:, -1] < 1.5 * dx)
+            d = (x[band, 0].max() - x[band, 0].min() + dx) / D if band.any() else 0.0
+            rows.append((0.5 * k, d, x[main, -1].min() / h, np.bincount(labels).max() / nf))
+    return np.array(rows), dict(sim.diagnostics(), steps=sim.steps, last_chunk_warnings=last_chunk_warnings)
 
 
 _impacts: dict = {}
@@ -275,7 +284,22 @@ _impacts: dict = {}
 def _impact(theta, t_end):
     if theta not in _impacts:
         _impacts[theta] = _impact_series(theta, t_end)
-    return _impacts[theta]
+    return _impacts[theta][0]
+
+
+@pytest.mark.parametrize("theta, t_end", [(160.0, 15.0), (90.0, 10.0)])
+def test_low_we_impact_pair_approach_is_bounded(theta, t_end):
+    """The pair-distance warnings of the recoil (asserted in _impact_series)
+    stay a transient: the closest pair above 0.3 dx (measured 0.389 and
+    0.324 dx), under 3% of the steps warned (measured 0.17% and 1.7%), no
+    compression warning, and none in the last half time unit (the pairs
+    separated again)."""
+    _impact(theta, t_end)
+    diag = _impacts[theta][1]
+    assert diag["min_pair_distance_dx"] > 0.3, diag
+    assert diag["pair_distance_warnings"] < 0.03 * diag["steps"], diag
+    assert diag["compression_warnings"] == 0, diag
+    assert diag["last_chunk_warnings"] == 0, diag
 
 
 def test_low_we_impact_recoils_on_a_superhydrophobic_wall():

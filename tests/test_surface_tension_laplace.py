@@ -16,6 +16,7 @@ the issue's full procedure (R/dx = 15, 25, 40 in 2D plus the check radius
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -38,20 +39,31 @@ def relax_static_drop(dim, n, dx, kernel="cubic", t_min=3.0, t_max=6.0, chunk=0.
     v_tol = 0.01 * math.sqrt(SIGMA / (sc.rest_density * R))
     ts, ps = [], []
     k = 0
-    while True:
-        k += 1
-        sim.run(k * chunk * tc)
-        nf = sim.n_fluid
-        vmax = float(np.linalg.norm(np.asarray(sim.velocities)[:nf], axis=1).max())
-        ts.append(sim.time / tc)
-        # a pairwise force carries part of the stress: Laplace holds for p_EOS + p_vir
-        ps.append(analysis.mean_interior_pressure(sim, include_virial=True))
-        if (ts[-1] >= t_min - 1e-9 and vmax < v_tol) or ts[-1] >= t_max - 1e-9:
-            break
+    # The IIF crystal's StabilityWarnings belong to its measured failure
+    # (every caller is a strict xfail or slow): recorded here and reported
+    # with the fit, not printed. Measured (2026-12-17, 3D coarse, R/dx = 4,
+    # 5, 6 to 3 tau_cap): density 5.7% from rest at 2.25-2.75 tau_cap,
+    # growing to 7.3-7.6% at 3 tau_cap (63-353 warned steps of 877-1644),
+    # against the 5% warning; it does not recover within the run.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", dropsph.StabilityWarning)
+        while True:
+            k += 1
+            sim.run(k * chunk * tc)
+            nf = sim.n_fluid
+            vmax = float(np.linalg.norm(np.asarray(sim.velocities)[:nf], axis=1).max())
+            ts.append(sim.time / tc)
+            # a pairwise force carries part of the stress: Laplace holds for p_EOS + p_vir
+            ps.append(analysis.mean_interior_pressure(sim, include_virial=True))
+            if (ts[-1] >= t_min - 1e-9 and vmax < v_tol) or ts[-1] >= t_max - 1e-9:
+                break
     ts, ps = np.array(ts), np.array(ps)
     assert np.all(np.isfinite(ps))
     return dict(R=R, p_in=float(ps[ts >= ts[-1] - 1.0 - 1e-9].mean()), v_over_tol=vmax / v_tol,
-                t=float(ts[-1]), sim=sim)
+                t=float(ts[-1]), sim=sim,
+                stability_warnings=sum(issubclass(w.category, dropsph.StabilityWarning) for w in caught),
+                warned_steps=sim.diagnostics()["compression_warnings"] + sim.diagnostics()["pair_distance_warnings"],
+                max_compression=sim.diagnostics()["max_compression"])
 
 
 def laplace_series(dim, radii, dx, kernel="cubic", **kw):
@@ -62,7 +74,9 @@ def laplace_series(dim, radii, dx, kernel="cubic", **kw):
     p_inf, sigma_num = f["p_inf"], f["sigma_num"]
     report = "\n".join(
         f"  R/dx={n}: p_in={r['p_in']:.2f} Pa at t={r['t']:.2f} tau (|v|max/tol={r['v_over_tol']:.2f}), "
-        f"k sigma/R={(1 if dim == 2 else 2) * SIGMA / r['R']:.2f} Pa"
+        f"k sigma/R={(1 if dim == 2 else 2) * SIGMA / r['R']:.2f} Pa; {r['stability_warnings']} StabilityWarning(s) "
+        f"({r['warned_steps']} warned steps), "
+        f"density up to {100 * r['max_compression']:.2f}% from rest"
         for n, r in zip(radii, rows)
     )
     report += f"\n  fit: p_inf={p_inf:.2f} Pa, sigma_num={sigma_num:.5f} N/m = {sigma_num / SIGMA:.3f} sigma"

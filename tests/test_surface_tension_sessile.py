@@ -108,7 +108,8 @@ def relax_sessile(requested, start, n=12, t_end=5.0, t_mean=None, dim=2):
     y = np.asarray(sim.positions)[:nf, -1]
     out = dict(theta=float(np.mean(thetas)) if thetas else float("nan"),
                error=error,
-               below_wall=int(np.sum(y < -0.5 * dx)))
+               below_wall=int(np.sum(y < -0.5 * dx)),
+               diagnostics=dict(sim.diagnostics(), steps=sim.steps))
     _runs[key] = out
     return out
 
@@ -128,8 +129,20 @@ def test_angle_from_a_common_start():
     from 99 to 180 on its way to 120, measured); the angle is the mean of
     the fits over 10-20 capillary times (measured at R/dx = 12: 54.9, 121.8
     deg). A wall that imposed no angle would leave 90 deg."""
-    theta = {t: relax_sessile(t, 90.0, t_end=20.0, t_mean=10.0) for t in (60.0, 90.0, 120.0)}
+    # While the cap rocks, CSF with shifting brings a few surface pairs below
+    # the 0.4 dx warning for one episode of some hundred steps, and they
+    # separate again (measured, 2026-12-17, of about 11900 steps each: 60
+    # deg 116 steps at 12.75 tau_cap, closest 0.361 dx; 90 deg 220 steps at
+    # 17-17.5, 0.347 dx; 120 deg 198 steps at 16.5-17, 0.378 dx; the error
+    # is at 0.1 dx). Expected, so asserted and bounded here.
+    with pytest.warns(dropsph.StabilityWarning, match=r"dx apart \(warning below 0\.4 dx\)"):
+        theta = {t: relax_sessile(t, 90.0, t_end=20.0, t_mean=10.0) for t in (60.0, 90.0, 120.0)}
     report = {t: (round(r["theta"], 1), r["error"]) for t, r in theta.items()}
+    for t, r in theta.items():
+        diag = r["diagnostics"]
+        assert diag["min_pair_distance_dx"] > 0.3, (t, diag)
+        assert diag["pair_distance_warnings"] < 0.03 * diag["steps"], (t, diag)
+        assert diag["compression_warnings"] == 0, (t, diag)
     assert all(r["error"] is None and r["below_wall"] == 0 for r in theta.values()), report
     assert theta[60.0]["theta"] < theta[90.0]["theta"] < theta[120.0]["theta"], report
     for t, r in theta.items():
