@@ -112,6 +112,12 @@ pub fn past(value: f64, threshold: f64, min_decimals: usize) -> String {
     format!("{value:.d$}")
 }
 
+/// A threshold given as a fraction, in percent with the digits it was set
+/// with (0.06 -> "6", 0.0649 -> "6.49"), not rounded to a whole percent.
+fn percent(fraction: f64) -> String {
+    format!("{}", (100.0 * fraction * 1e9).round() / 1e9)
+}
+
 /// Run all guards on the state after a step.
 pub fn check<const D: usize>(
     ctx: &Context<D>,
@@ -197,11 +203,11 @@ pub fn check<const D: usize>(
             retry: Default::default(),
             step,
             message: format!(
-                "density of particle id {} deviates {}% from rest (limit {:.0}%); the weakly \
+                "density of particle id {} deviates {}% from rest (limit {}%); the weakly \
                  compressible assumption fails: raise the sound speed",
                 p.ids()[imax],
                 past(100.0 * cmax, 100.0 * limits.compression_error, 1),
-                100.0 * limits.compression_error
+                percent(limits.compression_error)
             ),
         });
     }
@@ -211,10 +217,10 @@ pub fn check<const D: usize>(
             hazard: "compression",
             step,
             message: format!(
-                "density of particle id {} deviates {}% from rest (warning above {:.0}%)",
+                "density of particle id {} deviates {}% from rest (warning above {}%)",
                 p.ids()[imax],
                 past(100.0 * cmax, 100.0 * limits.compression_warn, 1),
-                100.0 * limits.compression_warn
+                percent(limits.compression_warn)
             ),
         });
     }
@@ -287,6 +293,14 @@ pub fn check<const D: usize>(
 mod tests {
     use super::*;
     use crate::numerics::kernel::{Kernel, KernelKind};
+
+    /// Thresholds are printed as they were set, not rounded to a percent.
+    #[test]
+    fn thresholds_print_as_set() {
+        assert_eq!(percent(0.06), "6");
+        assert_eq!(percent(0.07), "7");
+        assert_eq!(percent(0.0649), "6.49");
+    }
 
     /// Warning values are printed with enough digits to differ from the
     /// threshold they crossed.
