@@ -144,7 +144,7 @@ pub fn moment_matrix<const D: usize>(
 }
 
 /// Pairs per batch of [`moment_matrix_lanes`] (a multiple of the lanes).
-const BATCH: usize = 16;
+const BATCH: usize = 64;
 
 /// The neighbours of one particle as [`moment_matrix_lanes`] reads them:
 /// fluid and wall rows of indices into the particle arrays.
@@ -183,14 +183,33 @@ pub fn moment_matrix_lanes<const D: usize>(
     let mut br2 = [0.0f64; BATCH];
     let mut bm = [0.0f64; BATCH];
     let mut brho = [0.0f64; BATCH];
-    let mut nb_ = 0usize;
-    let flush = |bx: &mut [[f64; BATCH]; D],
-                 br2: &mut [f64; BATCH],
-                 bm: &mut [f64; BATCH],
-                 brho: &mut [f64; BATCH],
-                 len: usize,
-                 m: &mut Matrix<D>,
-                 n: &mut usize| {
+    let s = F4::splat;
+    let n_fluid_entries = nb.fluid.len();
+    let total = n_fluid_entries + nb.walls.len();
+    let mut pos = 0;
+    // Performance: the scan and the lane loop are separate loops
+    while pos < total {
+        // the entries inside the support band, in list order (fluid, then walls)
+        let mut len = 0;
+        while pos < total && len < BATCH {
+            let (j, wall) =
+                if pos < n_fluid_entries { (nb.fluid[pos], false) } else { (nb.walls[pos - n_fluid_entries], true) };
+            pos += 1;
+            let j = j as usize;
+            let xj = &nb.positions[j];
+            let x_ij = if periodic { dom.displacement(xi, xj) } else { xi - xj };
+            let r2 = x_ij.norm_squared();
+            for a in 0..D {
+                bx[a][len] = x_ij[a];
+            }
+            br2[len] = r2;
+            bm[len] = nb.masses[j];
+            brho[len] = if wall { nb.rest_density } else { nb.densities[j] };
+            len += (r2 < beyond2) as usize;
+        }
+        if len == 0 {
+            continue;
+        }
         // pad the last group with copies of the last pair (never added)
         let end = len.div_ceil(LANES) * LANES;
         for k in len..end {
@@ -201,7 +220,6 @@ pub fn moment_matrix_lanes<const D: usize>(
             bm[k] = bm[len - 1];
             brho[k] = brho[len - 1];
         }
-        let s = F4::splat;
         let mut g0 = 0;
         while g0 < len {
             let x: [F4; D] = std::array::from_fn(|a| F4(std::array::from_fn(|l| bx[a][g0 + l])));
@@ -223,33 +241,10 @@ pub fn moment_matrix_lanes<const D: usize>(
                         m[(a, b)] += term[a][b].0[l];
                     }
                 }
-                *n += 1;
+                n += 1;
             }
             g0 += LANES;
         }
-    };
-    let rows = [(nb.fluid, false), (nb.walls, true)];
-    for (row, wall) in rows {
-        for &j in row {
-            let j = j as usize;
-            let xj = &nb.positions[j];
-            let x_ij = if periodic { dom.displacement(xi, xj) } else { xi - xj };
-            let r2 = x_ij.norm_squared();
-            for a in 0..D {
-                bx[a][nb_] = x_ij[a];
-            }
-            br2[nb_] = r2;
-            bm[nb_] = nb.masses[j];
-            brho[nb_] = if wall { nb.rest_density } else { nb.densities[j] };
-            nb_ += (r2 < beyond2) as usize;
-            if nb_ == BATCH {
-                flush(&mut bx, &mut br2, &mut bm, &mut brho, nb_, &mut m, &mut n);
-                nb_ = 0;
-            }
-        }
-    }
-    if nb_ > 0 {
-        flush(&mut bx, &mut br2, &mut bm, &mut brho, nb_, &mut m, &mut n);
     }
     (m, n)
 }

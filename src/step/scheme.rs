@@ -160,7 +160,7 @@ fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
                 simd: true,
-                lanes: true,
+                lanes: <F as LaneFlux<D>>::LANES_PAY,
                 packed: Vec::new(),
                 xsph: ph.xsph > 0.0,
                 iif: sw.iif,

@@ -104,6 +104,7 @@ impl M4 {
     pub fn get(self, l: usize) -> bool {
         self.0[l]
     }
+
     /// `if m { a } else { b }` lane by lane (both sides are computed).
     #[inline(always)]
     pub fn select(self, a: F4, b: F4) -> F4 {
@@ -248,10 +249,18 @@ pub struct PairFluxLanes<const D: usize> {
 
 /// The flux of four fluid pairs at once, bitwise `Flux::pair` lane by lane.
 pub trait LaneFlux<const D: usize>: Flux<D> {
+    /// The fluid-rates loop runs on lanes with this flux. Measured
+    /// (`fluid_rates::tests::pair_loop_timing`, 2D columns of 20 000
+    /// particles, one thread): the Riemann pair, with its four to six
+    /// divisions, takes 13-16% less time on lanes; the classic pair is
+    /// too cheap for the batching to pay (27% more time with artificial
+    /// viscosity alone, the same with every effect on).
+    const LANES_PAY: bool;
     fn pair_lanes(&self, i: &SideLanes<D>, j: &SideLanes<D>, e_ij: &V4<D>, dp_static: F4) -> PairFluxLanes<D>;
 }
 
 impl<const D: usize> LaneFlux<D> for ClassicFlux {
+    const LANES_PAY: bool = false;
     #[inline(always)]
     fn pair_lanes(&self, i: &SideLanes<D>, j: &SideLanes<D>, _e_ij: &V4<D>, _dp_static: F4) -> PairFluxLanes<D> {
         let v_ij = vsub(&i.v, &j.v);
@@ -265,6 +274,7 @@ impl<const D: usize> LaneFlux<D> for ClassicFlux {
 }
 
 impl<const D: usize> LaneFlux<D> for RiemannFlux {
+    const LANES_PAY: bool = true;
     /// `riemann::star_state_balanced` and `RiemannFlux::pair`.
     #[inline(always)]
     fn pair_lanes(&self, i: &SideLanes<D>, j: &SideLanes<D>, e_ij: &V4<D>, dp_static: F4) -> PairFluxLanes<D> {

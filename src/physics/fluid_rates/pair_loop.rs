@@ -19,24 +19,26 @@ pub(super) struct Out<const D: usize> {
     pub(super) sums: PairSums<D>,
 }
 
-/// Pairs per batch of the lane loop (a multiple of `LANES`).
-const BATCH: usize = 4 * LANES;
+/// Entries per batch of the lane loop (a multiple of `LANES`).
+const BATCH: usize = 64;
 
-/// Pairs inside the support, collected for the lane loop: neighbour index,
-/// displacement x_i - x_j and its squared length.
+/// List entries collected for the lane loop, in list order: neighbour
+/// index, displacement x_i - x_j, its squared length, and whether the entry
+/// only carries an IIF term (just outside the support, or coincident).
 struct Batch<const D: usize> {
     j: [u32; BATCH],
     x: [[f64; BATCH]; D],
     r2: [f64; BATCH],
+    iif_only: [bool; BATCH],
     n: usize,
 }
 
 impl<const D: usize> Batch<D> {
     #[inline(always)]
     fn new() -> Self {
-        Self { j: [0; BATCH], x: [[0.0; BATCH]; D], r2: [0.0; BATCH], n: 0 }
+        Self { j: [0; BATCH], x: [[0.0; BATCH]; D], r2: [0.0; BATCH], iif_only: [false; BATCH], n: 0 }
     }
-    /// Fill the last group of lanes with copies of the last pair (computed
+    /// Fill the last group of lanes with copies of the last entry (computed
     /// and never added).
     #[inline(always)]
     fn pad(&mut self) {
@@ -48,6 +50,7 @@ impl<const D: usize> Batch<D> {
                 self.x[a][m] = self.x[a][last];
             }
             self.r2[m] = self.r2[last];
+            self.iif_only[m] = self.iif_only[last];
         }
     }
 }
@@ -56,11 +59,18 @@ impl<const D: usize> Batch<D> {
 /// every listed pair with r > 1e-6 h; F vanishes beyond 2h, where its terms
 /// are exact zeros that leave the sums unchanged).
 #[inline(always)]
-fn iif_pair<const D: usize>(sums: &mut PairSums<D>, k: &Consts, s_pair: f64, x_ij: &Vector<D>, r: f64) {
+fn iif_pair<const D: usize>(
+    force: &mut Vector<D>,
+    virial: &mut f64,
+    k: &Consts,
+    s_pair: f64,
+    x_ij: &Vector<D>,
+    r: f64,
+) {
     if r > k.min_r {
         let s = s_pair * force_law(r * k.inv_h);
-        sums.force += x_ij * (s / r);
-        sums.virial += s * r;
+        *force += x_ij * (s / r);
+        *virial += s * r;
     }
 }
 
@@ -230,20 +240,20 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let r2 = x_ij.norm_squared();
             if r2 >= max_r2 {
                 if iif_wall && r2 < k.iif_band2 {
-                    iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r2.sqrt());
+                    iif_pair(&mut out.sums.force, &mut out.sums.virial, k, k.s_fw, &x_ij, r2.sqrt());
                 }
                 continue;
             }
             if r2 < min_r2 {
                 out.stats.coincident += 1;
                 if iif_wall {
-                    iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r2.sqrt());
+                    iif_pair(&mut out.sums.force, &mut out.sums.virial, k, k.s_fw, &x_ij, r2.sqrt());
                 }
                 continue;
             }
             let r = r2.sqrt();
             if iif_wall {
-                iif_pair(&mut out.sums, k, k.s_fw, &x_ij, r);
+                iif_pair(&mut out.sums.force, &mut out.sums.virial, k, k.s_fw, &x_ij, r);
             }
             let (wk, dw_r) = kernel.w_dw_over_r(r);
             wall_sum += wk;
@@ -358,20 +368,20 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             }
             if r2 >= max_r2 {
                 if iif && r2 < k.iif_band2 {
-                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                    iif_pair(&mut out.sums.force, &mut out.sums.virial, k, s_ff, &x_ij, r2.sqrt());
                 }
                 continue;
             }
             if r2 < min_r2 {
                 out.stats.coincident += 1;
                 if iif {
-                    iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                    iif_pair(&mut out.sums.force, &mut out.sums.virial, k, s_ff, &x_ij, r2.sqrt());
                 }
                 continue;
             }
             let r = r2.sqrt();
             if iif {
-                iif_pair(&mut out.sums, k, s_ff, &x_ij, r);
+                iif_pair(&mut out.sums.force, &mut out.sums.virial, k, s_ff, &x_ij, r);
             }
             let e_ij = x_ij / r;
             // W and its gradient once per pair, sharing the polynomial
@@ -451,49 +461,47 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         let nl = &ctx.neighbours;
         let (min_r2, max_r2, band2) = (k.min_r2, k.max_r2, k.iif_band2);
         let xi = pk[i].x;
-        let (iif, s_ff) = (k.iif, k.s_ff);
+        let iif = k.iif;
         let periodic = nl.domain.any_periodic();
         let disp = |xj: &Vector<D>| if periodic { nl.domain.displacement(&xi, xj) } else { xi - xj };
         let mut batch = Batch::<D>::new();
         let (mut best, mut best_at) = (*best_r2, *best_j);
         let mut coincident = 0u64;
-        for &j in nl.fluid_fluid.row(i) {
-            let x_ij = disp(&pk[j as usize].x);
-            let r2 = x_ij.norm_squared();
-            if r2 < best {
-                best = r2;
-                best_at = j;
-            }
-            // Performance: each entry is written and kept only if it is
-            // inside the support, without a branch on the distance (the
-            // skin entries come in no predictable order)
-            let n = batch.n;
-            batch.j[n] = j;
-            for a in 0..D {
-                batch.x[a][n] = x_ij[a];
-            }
-            batch.r2[n] = r2;
-            let inside = (r2 < max_r2) & (r2 >= min_r2);
-            batch.n = n + inside as usize;
-            coincident += (r2 < min_r2) as u64;
-            // the IIF term of a pair outside the support band or coincident
-            // (rare), after those of the pairs before it
-            if iif & !inside & (r2 < band2) {
-                if batch.n > 0 {
-                    batch.pad();
-                    self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
-                    batch.n = 0;
+        let row = nl.fluid_fluid.row(i);
+        let mut pos = 0;
+        // Performance: the scan of the list and the lane loop are separate
+        // loops (the registers of one do not spill around the other)
+        while pos < row.len() {
+            let mut n = 0;
+            while pos < row.len() && n < BATCH {
+                let j = row[pos];
+                pos += 1;
+                let x_ij = disp(&pk[j as usize].x);
+                let r2 = x_ij.norm_squared();
+                if r2 < best {
+                    best = r2;
+                    best_at = j;
                 }
-                iif_pair(&mut out.sums, k, s_ff, &x_ij, r2.sqrt());
+                // each entry is written and kept only if it is inside the
+                // support, or carries an IIF term (just outside the
+                // support, or coincident: rare), without a branch on the
+                // distance (the skin entries come in no predictable order)
+                batch.j[n] = j;
+                for a in 0..D {
+                    batch.x[a][n] = x_ij[a];
+                }
+                batch.r2[n] = r2;
+                let inside = (r2 < max_r2) & (r2 >= min_r2);
+                let iif_only = iif & !inside & (r2 < band2);
+                batch.iif_only[n] = iif_only;
+                n += (inside | iif_only) as usize;
+                coincident += (r2 < min_r2) as u64;
             }
-            if batch.n == BATCH {
+            if n > 0 {
+                batch.n = n;
+                batch.pad();
                 self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
-                batch.n = 0;
             }
-        }
-        if batch.n > 0 {
-            batch.pad();
-            self.fluid_batch::<MC>(ctx, k, pk, i, &batch, out);
         }
         out.stats.coincident += coincident;
         (*best_r2, *best_j) = (best, best_at);
@@ -608,6 +616,11 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             };
             // the sums, pair by pair in list order
             for l in 0..LANES.min(batch.n - g0) {
+                if batch.iif_only[g0 + l] {
+                    let x: Vector<D> = Vector::<D>::from_fn(|a, _| x_ij[a].0[l]);
+                    iif_pair(&mut force, &mut virial, k, k.s_ff, &x, batch.r2[g0 + l].sqrt());
+                    continue;
+                }
                 if iif && iif_on.get(l) {
                     for a in 0..D {
                         force[a] += iif_f[a].0[l];

@@ -392,3 +392,210 @@ fn lane_and_scalar_pair_loops_agree_bitwise_in_3d_and_periodic() {
         assert_eq!(reference, pass_bits::<2, _, true, false, false>(f, simd, true, &mut sim), "periodic, simd {simd}");
     }
 }
+
+/// A pair just outside the support after rounding (r^2 >= (2h)^2) whose
+/// r/h still rounds below 2, so that its IIF term F(r/h) is not zero: the
+/// fused loop takes its term where `IifPass` does, in list order among the
+/// pairs inside the support.
+#[test]
+fn iif_term_of_a_pair_at_the_support_edge_matches_the_separate_loop() {
+    use crate::physics::surface_tension::{force_law, IifPass, SurfaceTensionModel};
+    // a spacing and a distance just above 2h whose F(r/h) is not zero
+    let mut found = None;
+    'search: for k in 0..10_000 {
+        let dx = 1e-4 * (1.0 + k as f64 * 1e-6);
+        let h = 1.3 * dx;
+        let kernel = crate::numerics::kernel::Kernel::new(KernelKind::CubicSpline, h, 2);
+        let (support, inv_h) = (kernel.support(), 1.0 / h);
+        let mut x = support;
+        for _ in 0..8 {
+            let r2 = x * x;
+            if r2 >= support * support && force_law(r2.sqrt() * inv_h) != 0.0 {
+                found = Some((dx, x));
+                break 'search;
+            }
+            x = f64::from_bits(x.to_bits() + 1);
+        }
+    }
+    let (dx, edge) = found.expect("a distance at the support edge with F != 0");
+    // a jittered block, with particle 0 at the origin and particle 1 at the edge distance from it
+    let mut fluid = vec![Vector::<2>::new(0.0, 0.0), Vector::<2>::new(edge, 0.0)];
+    let mut seed = 17u64;
+    let mut jitter = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.3 * dx
+    };
+    for i in -4..=4 {
+        for j in -4..=4 {
+            let p = Vector::<2>::new(i as f64 * dx + 0.5 * dx + jitter(), j as f64 * dx + 0.5 * dx + jitter());
+            if fluid.iter().all(|q| (q - p).norm() > 0.5 * dx) {
+                fluid.push(p);
+            }
+        }
+    }
+    let nf = fluid.len();
+    let physics = PhysicsConfig {
+        formulation: Formulation::Riemann,
+        xsph: 0.3,
+        surface_tension: Some(0.0728),
+        surface_tension_model: SurfaceTensionModel::IifPaper,
+        gravity: vec![0.0, 0.0],
+        sound_speed: Some(20.0),
+        ..PhysicsConfig::default()
+    };
+    let scene = SceneConfig {
+        dx,
+        smoothing_ratio: 1.3,
+        kernel: KernelKind::CubicSpline,
+        rest_density: 1000.0,
+        fluid_velocities: vec![Vector::<2>::zeros(); nf],
+        fluid_densities: vec![1000.0; nf],
+        fluid_masses: vec![1000.0 * dx * dx; nf],
+        fluid_positions: fluid,
+        wall_positions: vec![],
+        domain: None,
+        periodic: [false; 2],
+        physics,
+    };
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.pipeline.evaluate(&mut sim.ctx).unwrap();
+    let row = sim.ctx.neighbours.fluid_fluid.row(0).to_vec();
+    let at = row.iter().position(|&j| j == 1).expect("the edge pair is listed");
+    assert!(at > 0 && at + 1 < row.len(), "the edge pair sits among other pairs: {row:?}");
+    let fused = (bits(&sim.ctx.rates.acc), sim.ctx.virial_pressure.to_vec());
+    sim.ctx.rates.zero();
+    let mut iif = IifPass { conservative: false };
+    for p in sim.pipeline.rate_passes.iter_mut() {
+        match p.name() {
+            "surface_tension" => Pass::<2>::run(&mut iif, &mut sim.ctx).unwrap(),
+            _ => p.run(&mut sim.ctx).unwrap(),
+        }
+    }
+    let separate = (bits(&sim.ctx.rates.acc), sim.ctx.virial_pressure.to_vec());
+    assert_eq!(fused.0, separate.0);
+    let vbits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(vbits(&fused.1), vbits(&separate.1));
+}
+
+/// Timing of the pair loop, lanes against one pair at a time (not a check:
+/// `cargo test --release --lib pair_loop_timing -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn pair_loop_timing() {
+    use crate::physics::surface_tension::SurfaceTensionModel;
+    use std::time::Instant;
+    fn column(physics: PhysicsConfig, kernel: KernelKind) -> Simulation<2> {
+        let dx = 0.01;
+        let (nx, ny) = (100, 200);
+        let mut fluid = Vec::new();
+        for i in 0..nx {
+            for j in 0..ny {
+                fluid.push(Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx));
+            }
+        }
+        let mut walls = Vec::new();
+        for i in -3..(2 * nx + 3) {
+            for j in -3..(ny + 6) {
+                if !(0..2 * nx).contains(&i) || j < 0 {
+                    walls.push(Vector::<2>::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx));
+                }
+            }
+        }
+        let nf = fluid.len();
+        let scene = SceneConfig {
+            dx,
+            smoothing_ratio: 1.3,
+            kernel,
+            rest_density: 1000.0,
+            fluid_velocities: vec![Vector::<2>::zeros(); nf],
+            fluid_densities: vec![1000.0; nf],
+            fluid_masses: vec![1000.0 * dx * dx; nf],
+            fluid_positions: fluid,
+            wall_positions: walls,
+            domain: None,
+            periodic: [false; 2],
+            physics,
+        };
+        let mut sim = Simulation::new(scene).unwrap();
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        sim
+    }
+    fn time<F: LaneFlux<2>, const VISC: bool, const KGC: bool>(flux: F, sim: &mut Simulation<2>, what: &str) {
+        let (xsph, iif) = (!sim.ctx.pair_sums.is_empty() && sim.ctx.params.xsph > 0.0, sim.ctx.params.s_ff > 0.0);
+        for lanes in [false, true] {
+            let mut pass = FluidRatesPass::<2, F, VISC, false, KGC> {
+                flux,
+                packed: Vec::new(),
+                walls: true,
+                tensile: true,
+                wall_velocity: VISC && !sim.ctx.wall_velocity.is_empty(),
+                simd: true,
+                lanes,
+                xsph,
+                iif,
+            };
+            let mut best = f64::INFINITY;
+            for _ in 0..5 {
+                let t0 = Instant::now();
+                for _ in 0..10 {
+                    sim.ctx.rates.zero();
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .build()
+                        .unwrap()
+                        .install(|| pass.run(&mut sim.ctx))
+                        .unwrap();
+                }
+                best = best.min(t0.elapsed().as_secs_f64() / 10.0);
+            }
+            let n = sim.ctx.particles.n_fluid();
+            println!("{what:40} lanes={lanes:5}: {:.3} ms ({:.1} ns/particle)", best * 1e3, best * 1e9 / n as f64);
+        }
+    }
+    let classic = PhysicsConfig {
+        formulation: Formulation::Classic,
+        artificial_viscosity: 0.1,
+        gravity: vec![0.0, -9.81],
+        sound_speed: Some(20.0),
+        tensile_correction: 0.2,
+        ..PhysicsConfig::default()
+    };
+    let mut sim = column(classic.clone(), KernelKind::WendlandC2);
+    time::<_, false, false>(ClassicFlux, &mut sim, "classic wendland av tensile");
+    let classic_iif = PhysicsConfig {
+        viscosity: Some(1e-3),
+        gradient_correction: true,
+        xsph: 0.3,
+        surface_tension: Some(0.0728),
+        surface_tension_model: SurfaceTensionModel::IifPaper,
+        ..classic
+    };
+    let mut sim = column(classic_iif, KernelKind::CubicSpline);
+    time::<_, true, true>(ClassicFlux, &mut sim, "classic cubic visc kgc xsph iif");
+    let paper = PhysicsConfig {
+        formulation: Formulation::Riemann,
+        viscosity: Some(1e-3),
+        gradient_correction: true,
+        xsph: 0.3,
+        surface_tension: Some(0.0728),
+        surface_tension_model: SurfaceTensionModel::IifPaper,
+        gravity: vec![0.0, -9.81],
+        sound_speed: Some(20.0),
+        tensile_correction: 0.2,
+        ..PhysicsConfig::default()
+    };
+    let mut sim = column(paper, KernelKind::CubicSpline);
+    time::<_, true, true>(RiemannFlux { eta: Some(3.0) }, &mut sim, "riemann cubic visc kgc xsph iif");
+    let riemann = PhysicsConfig {
+        formulation: Formulation::Riemann,
+        viscosity: Some(1e-3),
+        gradient_correction: true,
+        gravity: vec![0.0, -9.81],
+        sound_speed: Some(20.0),
+        ..PhysicsConfig::default()
+    };
+    let mut sim = column(riemann, KernelKind::CubicSpline);
+    time::<_, true, true>(RiemannFlux { eta: Some(3.0) }, &mut sim, "riemann cubic visc kgc");
+}
