@@ -98,9 +98,10 @@ def dam_break(
         the column's top corner at the left wall pair up (0.2 dx at a/20
         at T = 3.3; below 0.1 dx at a/40 at T = 1.89, which stops the run;
         docs/validation.md). A ``physics`` given here replaces all of these,
-        shifting included: with ``Physics.preset("classic")`` and no
-        shifting the small dam break (column 0.1 x 0.2 m, dx = 0.005)
-        clumps at T = 1.92, so pass ``shifting=2`` with a preset.
+        shifting included: ``Physics.preset("default")`` has no shifting
+        without surface tension, and the small dam break (column 0.1 x
+        0.2 m, dx = 0.005) then clumps, so pass ``shifting=2`` with it
+        (``"classic"`` carries its own).
     """
     _check_dim(dim)
     a = column_width
