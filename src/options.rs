@@ -85,6 +85,16 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
              ``tensile_correction`` as its short-range repulsion (docs/theory.md §7.7; a trial model, \
              docs/calibration.md §7.2).",
         ),
+    spec("csf_band", Bool, Value::Bool(true), "")
+        .doc("CSF: the surface force is carried by the whole surface band, not only the reliable normals.")
+        .details(
+            "Every fluid particle beneath the surface rows takes -2 sigma kappa n_i / rho_i with its own \
+             colour gradient and the curvature of its reliable neighbours, so the pair terms of the colour \
+             gradient cancel across the band and the force no longer feeds an oscillation (the mode-2 drop's \
+             decay, docs/theory.md §7.0). It fades out within two kernel supports of a wall; the wall builders \
+             turn it off, because near a contact line it lets the contact-line particles pair \
+             (docs/calibration.md §7.3).",
+        ),
     spec("contact_angle", Float, Value::Float(90.0), "degree").doc("Equilibrium contact angle."),
     spec("reference_speed", Float, Value::None, "m/s")
         .optional()

@@ -66,6 +66,8 @@ pub struct PhysicsConfig {
     pub surface_tension: Option<f64>,
     /// The surface-tension model (used only when sigma is set).
     pub surface_tension_model: SurfaceTensionModel,
+    /// CSF: the force also on the particles beneath the surface rows.
+    pub csf_band: bool,
     /// Equilibrium contact angle in degrees.
     pub contact_angle: f64,
     /// Expected peak speed, used only by the automatic sound speed.
@@ -114,6 +116,7 @@ impl Default for PhysicsConfig {
             cfl: 0.25,
             surface_tension: None,
             surface_tension_model: SurfaceTensionModel::Csf,
+            csf_band: true,
             contact_angle: 90.0,
             reference_speed: None,
             wall_pressure_floor: None,

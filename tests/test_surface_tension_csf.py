@@ -88,8 +88,8 @@ def _mode2_fit(dim, n, periods):
 @pytest.mark.parametrize("dim, n, periods", [(2, 12, 3), (3, 8, 2)], ids=["2d", "3d"])
 def test_mode2_period(dim, n, periods):
     """Rayleigh's mode-2 period, T = 2 pi / omega with omega^2 = 6 sigma/(rho R^3)
-    (2D) or 8 sigma/(rho R^3) (3D), within 10% (measured -5.9% at R/dx = 12
-    in 2D, -7.3% at R/dx = 8 in 3D), and a clean oscillation (rms residual
+    (2D) or 8 sigma/(rho R^3) (3D), within 10% (measured 2026-12-17: +4.6% at
+    R/dx = 12 in 2D, +5.6% at R/dx = 8 in 3D), and a clean oscillation (rms residual
     of the damped-cosine fit below 10% of its amplitude). A crystal does not
     oscillate at this period (the IIF: 547 vs 661 rad/s, rms above A)."""
     w, g, A, rms, meta = _mode2_fit(dim, n, periods)
@@ -100,32 +100,48 @@ def test_mode2_period(dim, n, periods):
 @pytest.mark.slow
 def test_mode2_period_within_five_percent_at_r_24_dx():
     """The slow tolerance: Rayleigh's period within 5% at R/dx = 24 over two
-    periods (measured 2026-12-17: +3.8%, rms residual 0.5% of A; +4.9% at
-    R/dx = 16)."""
+    periods (measured 2026-12-17: +2.9%; +3.7% at R/dx = 16 over 1-4 T)."""
     w, g, A, rms, meta = _mode2_fit(2, 24, 2)
     assert rms < 0.05 * abs(A)
     assert 2 * math.pi / w == pytest.approx(meta["period"], rel=0.05)
 
 
-_DECAY_FEED = ("the CSF does net work on the mode (an energy budget: -22 1/s at R/dx = 12, through the curl of "
-               "its force; docs/calibration.md §7, §7.1)")
+def _mode2_decay(dim, n, periods, **overrides):
+    """Fitted amplitude decay rate of the mode-2 drop (R = 1 mm, R/dx = n)
+    over [T, periods T], with the rms residual over the amplitude, and the
+    scene's meta. The drop starts as a potential flow; the fit leaves out
+    the first period, in which the vortical layer of the viscous mode
+    forms at the surface."""
+    R = 1e-3
+    sc = scenes.oscillating_drop(dim, R, R / n, **overrides)
+    sim = dropsph.Simulation(sc)
+    ts, qs = mode2_series(sim, periods)
+    late = ts >= sc.meta["period"] - 1e-12
+    w, g, A, phi, c, rms = fit_damped_cosine(ts[late], qs[late], sc.meta["omega"], sc.meta["decay_rate"])
+    return g, rms / abs(A), sc.meta
 
 
-@pytest.mark.parametrize("n, periods, tolerance", [
-    pytest.param(12, 3, 0.30, id="r12", marks=pytest.mark.xfail(strict=True, reason=(
-        "measured: the mode-2 amplitude decays at 6.8 1/s against 4 nu/R^2 = 40 1/s (2D, R/dx = 12, Wendland "
-        "h = 1.6 dx, c0 = 5.2 m/s; 3D at R/dx = 8: -3.4 against 50 1/s). With viscosity_model='monaghan_cleary': "
-        "14.3 1/s; 18.0, 20.3, 21.7 at c0 = 10, 20, 40 m/s; 24.5 at R/dx = 24 and c0 = 20; over mu = 0.005-0.02 "
-        "Pa s the decay is 0.64 x theory - 10.8 1/s. " + _DECAY_FEED))),
-    pytest.param(24, 2, 0.15, id="r24-slow", marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=(
-        "measured 2026-12-17: at R/dx = 24 the decay is 10.1 1/s against 40 1/s (8.4 at R/dx = 16): resolution "
-        "does not close the gap; " + _DECAY_FEED))]),
+@pytest.mark.parametrize("dim, n, periods, tolerance, overrides", [
+    # measured 2026-12-17: 28.3 1/s against 36.2 (-21.8%; Lamb's limit 40);
+    # 25.5 at R/dx = 12, 31.0 at 24
+    pytest.param(2, 16, 4, 0.30, {}, id="2d-r16"),
+    # measured 2026-12-17: 31.7 1/s against 36.2 (-12.4%); 31.0 (-14.4%) at the automatic c0 = 5.2 m/s
+    pytest.param(2, 24, 3, 0.15, dict(sound_speed=20.0), id="2d-r24-slow", marks=pytest.mark.slow),
+    pytest.param(3, 8, 3, 0.30, {}, id="3d-r8", marks=[pytest.mark.slow, pytest.mark.xfail(strict=True, reason=(
+        "measured 2026-12-17: 24.1 1/s against the viscous mode's 44.7 (Lamb's limit 50) over 1-3 T at R/dx = 8 "
+        "(2136 particles); before the surface band carried the force the amplitude grew (-3.4 1/s)"))]),
 ])
-def test_mode2_decay_rate(n, periods, tolerance):
-    """Lamb's decay 4 nu/R^2 of the 2D mode-2 amplitude, within 30%
-    (default suite) or 15% (slow, finer)."""
-    w, g, A, rms, meta = _mode2_fit(2, n, periods)
-    assert g == pytest.approx(meta["decay_rate"], rel=tolerance)
+def test_mode2_decay_rate(dim, n, periods, tolerance, overrides):
+    """The amplitude decay of the mode-2 drop against the linear viscous mode
+    of the same drop (analysis.viscous_drop_mode: at mu = 0.01 Pa s the
+    surface's boundary layer takes Lamb's 4 nu/R^2 = 40 1/s down to 36.2 in
+    2D), within 30% (default suite) or 15% (slow, finer). Before the CSF
+    force was carried by the whole surface band it fed the oscillation:
+    14.3 1/s at R/dx = 12 (docs/calibration.md §7.1)."""
+    g, rel_rms, meta = _mode2_decay(dim, n, periods, **overrides)
+    assert rel_rms < 0.05, f"not a damped oscillation: rms {rel_rms:.3f} of the amplitude"
+    assert g == pytest.approx(meta["viscous_decay_rate"], rel=tolerance), (
+        f"decay {g:.2f} 1/s against {meta['viscous_decay_rate']:.2f} (Lamb {meta['decay_rate']:.1f})")
 
 
 def test_static_drop_stays_in_place():
@@ -177,7 +193,9 @@ def test_each_model_has_its_own_passes():
     # has no IIF calibration and warns; test_unmeasured_iif_combination_warns)
     iif = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, surface_tension_model="iif_paper",
                                                 kernel="cubic", smoothing_ratio=1.3))
-    assert [n for n, _ in csf.passes() if "surface" in n] == ["surface_normal", "surface_force"]
+    assert [n for n, _ in csf.passes() if "surface" in n] == ["surface_normal", "surface_force", "surface_band"]
+    no_band = dropsph.Simulation(scenes.static_drop(2, 1e-3, 1e-4, csf_band=False))
+    assert [n for n, _ in no_band.passes() if "surface" in n] == ["surface_normal", "surface_force"]
     assert [n for n, _ in iif.passes() if "surface" in n] == ["surface_tension"]
     assert csf.virial_pressures is None and iif.curvatures is None
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import dropsph
-from dropsph import scenes
+from dropsph import analysis, scenes
 from dropsph.analysis import fit_damped_cosine, mode2_series
 
 SIGMA = 0.0728
@@ -68,3 +68,46 @@ def test_mode2_oscillation():
     assert r["rms"] < 0.2 * abs(r["A"]), r["report"]
     assert 2 * math.pi / r["omega"] == pytest.approx(2 * math.pi / r["theory_omega"], rel=0.05), r["report"]
     assert r["gamma"] == pytest.approx(r["theory_gamma"], rel=0.20), r["report"]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_viscous_drop_mode_tends_to_rayleigh_and_lamb(dim):
+    """analysis.viscous_drop_mode: as nu -> 0 the root of the dispersion
+    relation is Rayleigh's frequency with Lamb's decay, and the boundary
+    layer's correction to the decay falls as sqrt(nu)."""
+    R, rho = 1e-3, 1000.0
+    k = 6.0 if dim == 2 else 8.0
+    rayleigh = math.sqrt(k * SIGMA / (rho * R**3))
+    lamb = (4.0 if dim == 2 else 5.0) / rho / R**2
+    w, g = analysis.viscous_drop_mode(dim, R, rho, SIGMA, 1e-6)
+    assert w == pytest.approx(rayleigh, rel=1e-5) and g == pytest.approx(lamb * 1e-6, rel=1e-3)
+    deficit = [1.0 - analysis.viscous_drop_mode(dim, R, rho, SIGMA, mu)[1] / (lamb * mu) for mu in (1e-3, 4e-3)]
+    assert deficit[1] / deficit[0] == pytest.approx(2.0, rel=0.05)
+
+
+def _stokes_relaxation(dim, n, R, sigma, mu):
+    """Decay rate of mode n of a drop without inertia, derived by hand:
+    2D from the stream function (a r^n + b r^(n+2)) sin(n theta), which gives
+    n sigma / (2 mu R); 3D from Lamb's general solution with the solid
+    harmonics Phi = a r^n Y and p = b r^n Y."""
+    if dim == 2:
+        return n * sigma / (2 * mu * R)
+    c1 = (n + 3) / (2 * (n + 1) * (2 * n + 3) * mu)
+    c2 = n / ((n + 1) * (2 * n + 3) * mu)
+    beta = c1 * n - c2
+    a = 1.0
+    b = -a * (2 * n - 2) * R**(n - 2) / ((c1 * n + beta) * R**n)  # no shear stress
+    f = a * n * R**(n - 1) + b * beta * R**(n + 1)  # u_r
+    df = a * n * (n - 1) * R**(n - 2) + b * beta * (n + 1) * R**n
+    return sigma * (n - 1) * (n + 2) * f / (R**2 * (-b * R**n + 2 * mu * df))  # normal stress
+
+
+@pytest.mark.parametrize("dim, n", [(2, 2), (2, 3), (3, 2), (3, 3)])
+def test_viscous_drop_mode_has_the_stokes_limit(dim, n):
+    """At high viscosity the mode is overdamped and its slowest root is the
+    inertia-free relaxation, from an independent derivation."""
+    R, mu = 1e-3, 100.0
+    stokes = _stokes_relaxation(dim, n, R, SIGMA, mu)
+    w, g = analysis.viscous_drop_mode(dim, R, 1000.0, SIGMA, mu, n=n, guess=-stokes)
+    assert w == pytest.approx(0.0, abs=1e-6 * stokes)
+    assert g == pytest.approx(stokes, rel=1e-3)

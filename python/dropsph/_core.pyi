@@ -126,6 +126,7 @@ class _PhysicsDict(TypedDict, total=False):
     cfl: Optional[float]
     surface_tension: Optional[float]
     surface_tension_model: Optional[Literal["csf", "iif_paper", "surface_energy"]]
+    csf_band: Optional[bool]
     contact_angle: Optional[float]
     reference_speed: Optional[float]
     wall_pressure_floor: Optional[float]

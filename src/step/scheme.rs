@@ -20,8 +20,8 @@ use crate::physics::gravity::GravityPass;
 use crate::physics::riemann::{ClassicFlux, RiemannFlux};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
-    calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfCurvatureForcePass, CsfNormalPass, CsfParams,
-    SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
+    calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfBandForcePass, CsfCurvatureForcePass,
+    CsfNormalPass, CsfParams, SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
 };
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
@@ -219,6 +219,9 @@ fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
     if let Some(params) = sw.csf {
         passes.push(Box::new(CsfNormalPass { params }));
         passes.push(Box::new(CsfCurvatureForcePass { params }));
+        if ph.csf_band {
+            passes.push(Box::new(CsfBandForcePass { params }));
+        }
     }
     if let Some(params) = sw.surface_energy {
         passes.push(Box::new(SurfaceEnergyPass::new(params)));

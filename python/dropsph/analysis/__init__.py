@@ -12,7 +12,14 @@ fit, interior pressure, mode-2 oscillation) and
 extents, per-pass profile). Every name is re-exported here.
 """
 
-from .drops import fit_damped_cosine, laplace_fit, mean_interior_pressure, mode2_deformation, mode2_series
+from .drops import (
+    fit_damped_cosine,
+    laplace_fit,
+    mean_interior_pressure,
+    mode2_deformation,
+    mode2_series,
+    viscous_drop_mode,
+)
 from .fields import interpolate, interpolate_arrays, kernel_w
 from .impact import (
     RIOBOO_WINDOW,
@@ -45,5 +52,6 @@ __all__ = [
     "rioboo",
     "rioboo_deviation",
     "spread_factor",
+    "viscous_drop_mode",
     "weber_numbers",
 ]

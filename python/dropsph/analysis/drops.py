@@ -8,6 +8,7 @@ import math
 from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
+from scipy import special
 
 def laplace_fit(radii: Sequence[float], pressures: Sequence[float], dim: int) -> Dict[str, float]:
     """Least-squares Laplace law p_in = p_inf + k sigma_num / R (docs/theory.md
@@ -177,3 +178,95 @@ def fit_damped_cosine(t: Sequence[float], q: Sequence[float], omega0: float, gam
             lam *= 10
     A, g, w, phi, c = p
     return float(w), float(g), float(A), float(phi), float(c), float(np.sqrt(np.mean(r**2)))
+
+
+def viscous_drop_mode(dim: int, radius: float, rest_density: float, surface_tension: float, viscosity: float,
+                      n: int = 2, guess: Optional[complex] = None) -> Tuple[float, float]:
+    """Angular frequency and amplitude decay rate of the linear mode n of a
+    free viscous drop, from its dispersion relation (docs/theory.md §11.3).
+
+    The flow is a potential part (which carries the pressure) plus a
+    vortical part that obeys the unsteady Stokes equation, so a mode
+    exp(s t) has the vortical profile J_n(k r) (2D) or j_n(k r) (3D) with
+    k^2 = -s/nu. No shear stress and the normal stress balanced by sigma
+    times the curvature change at r = R give a 2x2 system whose determinant
+    vanishes at s = -decay + i omega (Reid 1960 and Chandrasekhar 1961,
+    §98, in 3D; the same construction with a stream function in 2D). For
+    nu -> 0 it tends to Rayleigh's omega and Lamb's decay, 2 n (n - 1) nu/R^2
+    (2D) or (n - 1)(2 n + 1) nu/R^2 (3D); at finite viscosity the boundary
+    layer at the surface lowers both, by a relative amount of order
+    sqrt(nu/(omega R^2)).
+
+    Parameters
+    ----------
+    dim : int
+        2 (a liquid cylinder) or 3 (a drop).
+    radius, rest_density, surface_tension, viscosity : float
+        R (m), rho (kg/m^3), sigma (N/m) and mu (Pa s).
+    n : int
+        Mode number (2: the ellipse).
+    guess : complex, optional
+        Start of the root search for s = -decay + i omega (default: Rayleigh's
+        omega with Lamb's decay). An overdamped drop needs a real guess.
+
+    Returns
+    -------
+    tuple of float
+        ``(omega, decay)`` in rad/s and 1/s.
+    """
+    if dim not in (2, 3):
+        raise ValueError(f"dim must be 2 or 3, got {dim}")
+    R, rho, sigma, mu = float(radius), float(rest_density), float(surface_tension), float(viscosity)
+    nu = mu / rho
+    if dim == 2:
+        omega0 = math.sqrt((n**3 - n) * sigma / (rho * R**3))
+        lamb = 2 * n * (n - 1) * nu / R**2
+        stiffness = sigma * (n * n - 1) / R**2
+    else:
+        omega0 = math.sqrt(n * (n - 1) * (n + 2) * sigma / (rho * R**3))
+        lamb = (n - 1) * (2 * n + 1) * nu / R**2
+        stiffness = sigma * (n - 1) * (n + 2) / R**2
+    if nu == 0.0:
+        return omega0, 0.0
+
+    def determinant(s: complex) -> complex:
+        k = np.sqrt(-s / nu + 0j)
+        z = k * R
+        if dim == 2:
+            # u = grad(A r^n e^{in th}) + curl(B J_n(k r) e^{in th} z^)
+            J, dJ = special.jv(n, z), k * special.jvp(n, z)
+            ddJ = k * k * special.jvp(n, z, 2)
+            ur = (n * R**(n - 1), 1j * n / R * J)
+            ut = (1j * n * R**(n - 1), -dJ)
+            dur = (n * (n - 1) * R**(n - 2), 1j * n * (dJ / R - J / R**2))
+            dut = (1j * n * (n - 1) * R**(n - 2), -ddJ)
+            shear = [1j * n * ur[c] / R + dut[c] - ut[c] / R for c in (0, 1)]
+        else:
+            # u_r = f(r) Y, u_tangential = g(r) r grad_s Y; potential A r^n,
+            # poloidal curl curl(r chi), chi = B j_n(k r)
+            j, dj = special.spherical_jn(n, z), k * special.spherical_jn(n, z, derivative=True)
+            # (r chi)' = chi + r chi', (r chi)'' = 2 chi' + r chi''
+            ddj = k * k * (-(2.0 / z) * special.spherical_jn(n, z, derivative=True)
+                           - (1.0 - n * (n + 1) / (z * z)) * j)
+            ll = n * (n + 1)
+            ur = (n * R**(n - 1), ll * j / R)
+            g = (R**(n - 1), (j + R * dj) / R)
+            dur = (n * (n - 1) * R**(n - 2), ll * (dj / R - j / R**2))
+            dg = ((n - 1) * R**(n - 2), (2 * dj + R * ddj) / R - (j + R * dj) / R**2)
+            shear = [dg[c] - g[c] / R + ur[c] / R for c in (0, 1)]
+        # p' = -rho s A R^n = sigma-stiffness * eta + 2 mu du_r/dr, eta = u_r/s
+        normal = [(-rho * s * R**n if c == 0 else 0.0) - stiffness * ur[c] / s - 2 * mu * dur[c] for c in (0, 1)]
+        return shear[0] * normal[1] - shear[1] * normal[0]
+
+    s = complex(-lamb, omega0) if guess is None else complex(guess)
+    step = 1e-6 * omega0
+    for _ in range(100):
+        f = determinant(s)
+        df = (determinant(s + step) - determinant(s - step)) / (2 * step)
+        ds = f / df
+        s -= ds
+        if abs(ds) < 1e-12 * omega0:
+            break
+    else:
+        raise RuntimeError("viscous_drop_mode: the dispersion relation did not converge")
+    return float(abs(s.imag)), float(-s.real)

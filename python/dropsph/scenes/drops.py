@@ -11,6 +11,7 @@ from typing import Any, Optional
 
 import numpy as np
 
+from ..analysis.drops import viscous_drop_mode
 from ..scene import Physics, Scene
 from ._geometry import _check_dim, _check_positive, _physics, lattice_block
 
@@ -35,6 +36,11 @@ def drop_particles(dim: int, radius: float, dx: float) -> np.ndarray:
         Positions in m.
     """
     n_rings = int(round(radius / dx))
+    # The trigonometry goes through the math module, point by point: numpy's
+    # vectorised sin, cos and arccos take CPU-specific SIMD paths whose last
+    # bits differ between machines (AVX-512 or not), and the same scene must
+    # give the same numbers everywhere.
+    cos, sin = np.vectorize(math.cos, otypes=[float]), np.vectorize(math.sin, otypes=[float])
     pts = []
     for k in range(n_rings):
         r = (k + 0.5) * dx
@@ -42,15 +48,14 @@ def drop_particles(dim: int, radius: float, dx: float) -> np.ndarray:
             n = max(1, int(round(2 * math.pi * r / dx)))
             off = math.pi / n if k % 2 else 0.0
             a = off + 2 * math.pi * np.arange(n) / n
-            pts.append(np.stack([r * np.cos(a), r * np.sin(a)], axis=1))
+            pts.append(np.stack([r * cos(a), r * sin(a)], axis=1))
         else:
             n = max(1, int(round(4 * math.pi * r * r / (dx * dx))))
             # Fibonacci sphere: near-uniform points on a shell
             i = np.arange(n) + 0.5
-            phi = np.arccos(1 - 2 * i / n)
+            phi = np.vectorize(math.acos, otypes=[float])(1 - 2 * i / n)
             theta = math.pi * (1 + 5**0.5) * i + k
-            pts.append(np.stack([r * np.sin(phi) * np.cos(theta), r * np.sin(phi) * np.sin(theta),
-                                 r * np.cos(phi)], axis=1))
+            pts.append(np.stack([r * sin(phi) * cos(theta), r * sin(phi) * sin(theta), r * cos(phi)], axis=1))
     return np.concatenate(pts)
 
 
@@ -197,7 +202,12 @@ def oscillating_drop(
     """A drop given the mode-2 potential flow u = V0 x/R, v = -V0 y/R
     (docs/theory.md §11.3).
     Theory (2D): omega^2 = 6 sigma/(rho R^3), decay rate 4 nu/R^2;
-    (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2.
+    (3D): omega^2 = 8 sigma/(rho R^3), decay rate 5 nu/R^2, in ``meta`` as
+    ``omega`` and ``decay_rate``. These are the limits nu -> 0; the linear
+    mode at the drop's own viscosity (:func:`dropsph.analysis.viscous_drop_mode`,
+    36.2 instead of 40 1/s at the defaults in 2D) is ``viscous_omega`` and
+    ``viscous_decay_rate``. The viscous operator defaults to Monaghan-Cleary
+    unless ``physics`` is given.
 
     Parameters
     ----------
@@ -242,13 +252,19 @@ def oscillating_drop(
         omega = math.sqrt(n * (n - 1) * (n + 2) * surface_tension / (rest_density * radius**3))
         decay = (n - 1) * (2 * n + 1) * (viscosity / rest_density) / radius**2
     V0 = 0.05 * radius * omega if amplitude is None else amplitude
+    if physics is None:
+        # Morris's Laplacian dissipates half of 2 mu e:e in a strain at a free
+        # surface (docs/theory.md §11.3), and the decay is this case's measure
+        overrides.setdefault("viscosity_model", "monaghan_cleary")
     scene = static_drop(dim, radius, dx, surface_tension, viscosity, rest_density, physics, kernel, smoothing_ratio,
                         **overrides)
+    omega_mode, decay_mode = viscous_drop_mode(dim, radius, rest_density, surface_tension, viscosity, n)
     x = scene.fluid_positions
     vel = np.zeros_like(x)
     vel[:, 0] = V0 * x[:, 0] / radius
     vel[:, 1] = -V0 * x[:, 1] / radius
     scene.fluid_velocities = vel
     scene.name = f"oscillating_drop_{dim}d"
-    scene.meta.update(omega=omega, period=2 * math.pi / omega, decay_rate=decay, amplitude=V0)
+    scene.meta.update(omega=omega, period=2 * math.pi / omega, decay_rate=decay, amplitude=V0,
+                      viscous_omega=omega_mode, viscous_decay_rate=decay_mode)
     return scene

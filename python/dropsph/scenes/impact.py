@@ -98,7 +98,7 @@ def drop_impact(
         formulation="riemann", riemann_limiter=True, viscosity=viscosity, xsph=0.3, shepard_every=20,
         gradient_correction=True, surface_tension=surface_tension, contact_angle=contact_angle,
         sound_speed=sound_speed, wall_slip="no-slip", tensile_correction=0.2,
-        far_field_radius=20 * diameter,
+        far_field_radius=20 * diameter, csf_band=False,
         # the paper's IIF until CSF passes the impact cases: CSF pairs the
         # lamella rim without particle shifting, and with shifting 2 it runs
         # but puts We 760 behind We 483 at t* = 1 (D/dx = 30) and does not

@@ -92,10 +92,12 @@ def sessile_drop(
     # wall_pressure_floor = 0: the wall does not mirror the IIF drop's bulk
     # tension here (unfloored, a contact-line particle sinks into the wall
     # within 20 capillary times with gravity on, measured); adhesion comes
-    # from s_fw alone
+    # from s_fw alone. csf_band off: with the band force the contact-line
+    # particles pair (0.12-0.30 dx within 10 tau_cap from a half disc,
+    # docs/calibration.md §7.3)
     phys = _physics(physics, dict(formulation="riemann", surface_tension=surface_tension, viscosity=viscosity,
                                   contact_angle=contact_angle, gravity=(0.0,) * dim, wall_pressure_floor=0.0,
-                                  shifting=2.0),
+                                  shifting=2.0, csf_band=False),
                     overrides)
     layers = wall_layers(smoothing_ratio)
     wall_half = half + 4 * radius

@@ -2,7 +2,8 @@
 //! (docs/theory.md, "CSF"), after Brackbill, Kothe & Zemach 1992 and, for
 //! single-phase free-surface SPH with walls, Breinlinger et al. 2013.
 //!
-//! Two passes, both only in pipelines with `surface_tension_model = "csf"`:
+//! Three passes, only in pipelines with `surface_tension_model = "csf"` (the
+//! third only with `csf_band`):
 //!
 //! 1. [`CsfNormalPass`]: the colour gradient n_i = -sum_j V_j grad_i W_ij
 //!    over fluid and wall neighbours (the wall counts as liquid, so a wetted
@@ -40,6 +41,9 @@
 //!    wherever the pressure does not yet balance sigma kappa (a lamella
 //!    that clumped at t* = 0.68 of a We 483 impact runs past t* = 1 with the
 //!    projection, measured). At rest the normal parts balance as before.
+//! 3. [`CsfBandForcePass`]: the same force, along the particle's own colour
+//!    gradient, on the particles beneath the surface rows, so that the pair
+//!    terms of the colour gradient cancel across the band (see the pass).
 //!
 //! The factor 2: only the liquid carries particles, so across a free
 //! surface the colour gradient integrates to 1/2 instead of 1 (the smoothed
@@ -100,6 +104,9 @@ pub struct SurfaceFields<const D: usize> {
     curvature: Box<[f64]>,
     /// Weight of the normal in the curvature sums, in [0, 1] ([`normal_weight`]).
     weight: Box<[f64]>,
+    /// How far the particle is from any wall, in [0, 1]: 1 beyond the
+    /// kernel's reach of every wall particle ([`wall_fade`]).
+    off_wall: Box<[f64]>,
 }
 
 impl<const D: usize> SurfaceFields<D> {
@@ -109,6 +116,7 @@ impl<const D: usize> SurfaceFields<D> {
             unit_normal: vec![Vector::<D>::zeros(); n_fluid].into_boxed_slice(),
             curvature: vec![0.0; n_fluid].into_boxed_slice(),
             weight: vec![0.0; n_fluid].into_boxed_slice(),
+            off_wall: vec![1.0; n_fluid].into_boxed_slice(),
         }
     }
     pub fn normal(&self) -> &[Vector<D>] {
@@ -172,9 +180,10 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
             .par_iter_mut()
             .zip(&mut fields.unit_normal[..nf])
             .zip(&mut fields.weight[..nf])
+            .zip(&mut fields.off_wall[..nf])
             .with_min_len(crate::MIN_PAR_LEN)
             .enumerate()
-            .for_each(|(i, ((n_out, u_out), w_out))| {
+            .for_each(|(i, (((n_out, u_out), w_out), off_wall_out))| {
                 let xi = p.positions()[i];
                 let mut n = Vector::<D>::zeros();
                 for &j in nl.fluid_fluid.row(i) {
@@ -187,14 +196,18 @@ impl<const D: usize> Pass<D> for CsfNormalPass {
                 }
                 // -sum_w V_w grad_i W_iw points from the wall into the fluid
                 let mut wall = Vector::<D>::zeros();
+                let mut wall_sum = 0.0;
                 for &w in nl.fluid_wall.row(i) {
                     let w = w as usize;
                     let x_iw = nl.domain.displacement(&xi, &p.positions()[w]);
                     let r2 = x_iw.norm_squared();
                     if r2 < support2 && r2 > min_r * min_r {
-                        wall -= x_iw * (kernel.dw_over_r(r2.sqrt()) * p.masses()[w] / rest);
+                        let (w_iw, dw_r) = kernel.w_dw_over_r(r2.sqrt());
+                        wall -= x_iw * (dw_r * p.masses()[w] / rest);
+                        wall_sum += w_iw * p.masses()[w] / rest;
                     }
                 }
+                *off_wall_out = wall_fade(wall_sum);
                 n += wall;
                 *n_out = n;
                 let norm = n.norm();
@@ -298,6 +311,112 @@ impl<const D: usize> Pass<D> for CsfCurvatureForcePass {
                 let m = smooth.normalize();
                 *a -= m * (two_sigma * kappa * normal[i].dot(&m) / p.densities()[i]);
             });
+        Ok(())
+    }
+}
+
+/// The wall's kernel sum (its share of the Shepard sum, 1/2 at a wall's
+/// surface) at which the band force of [`CsfBandForcePass`] has faded out.
+pub const BAND_WALL_FADE: f64 = 0.05;
+
+/// 1 beyond the reach of every wall particle, falling smoothly to 0 as the
+/// wall's kernel sum rises to [`BAND_WALL_FADE`].
+#[inline]
+fn wall_fade(wall_sum: f64) -> f64 {
+    let s = (wall_sum / BAND_WALL_FADE).min(1.0);
+    1.0 - s * s * (3.0 - 2.0 * s)
+}
+
+/// Pass 3: the surface force on the rest of the surface band.
+///
+/// The colour gradient of a particle in the last rows is a sum of pair
+/// terms, -V_j grad_i W_ij, and particle j's own gradient holds the same
+/// term with the opposite sign. If only the particles with a reliable
+/// normal carry the force, a pair that joins a surface particle to one
+/// beneath changes the surface force as the gap between them changes,
+/// while the particle beneath feels nothing back: the force is not a
+/// gradient, and with the interior lagging the surface rows by a few
+/// degrees (the free-surface viscous layer) it feeds an oscillation
+/// (docs/calibration.md §7.1). Giving the particles beneath their own
+/// -2 sigma kappa n_j / rho_j, with the curvature of the surface above them
+/// (the weighted kernel average of their reliable neighbours'), makes the
+/// pair terms cancel across the band wherever the curvature is uniform, as
+/// the continuum's integral of |grad c| across a surface is 1 whatever the
+/// spacing of the rows. Deep inside, n_j ~ 0 and no surface is in reach,
+/// so nothing is added (the mode-2 drop's decay: 14.3 -> 23 1/s at R/dx =
+/// 12, measured). Within reach of a wall the band carries no force: there
+/// the colour gradient holds the wall's share, whose pair terms have no
+/// partner, and the reliable neighbours include the contact line, whose
+/// turned normals give a curvature up to 1/h. So the force fades out as the
+/// wall's kernel sum sum_w V_w W_iw, of the particle or of any neighbour,
+/// rises from 0 to [`BAND_WALL_FADE`]. Even so a contact line pairs more
+/// readily with the band on, which is why the wall builders turn it off
+/// (docs/calibration.md §7.3).
+pub struct CsfBandForcePass {
+    pub params: CsfParams,
+}
+
+impl<const D: usize> Pass<D> for CsfBandForcePass {
+    fn name(&self) -> &'static str {
+        "surface_band"
+    }
+    fn effects(&self) -> Vec<&'static str> {
+        vec!["surface_tension"]
+    }
+    fn access(&self) -> Access {
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::SURFACE_NORMAL | Fields::CURVATURE,
+            writes: Fields::NONE,
+            adds: Fields::ACC,
+            overrides: Fields::NONE,
+        }
+    }
+    fn run(&mut self, ctx: &mut Context<D>) -> Result<(), SimError> {
+        let nf = ctx.particles.n_fluid();
+        let p = &ctx.particles;
+        let nl = &ctx.neighbours;
+        let kernel = &ctx.kernel;
+        let support2 = kernel.support() * kernel.support();
+        let min_r = 1e-6 * kernel.h;
+        let two_sigma = 2.0 * self.params.sigma;
+        let off_wall = &ctx.surface.off_wall;
+        let unit = &ctx.surface.unit_normal;
+        let normal = &ctx.surface.normal;
+        let weight = &ctx.surface.weight;
+        let curvature = &ctx.surface.curvature;
+        ctx.rates.acc[..nf].par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, a)| {
+            if unit[i] != Vector::<D>::zeros() {
+                return;
+            }
+            // the band force fades out within reach of a wall, and so does
+            // that of a particle whose neighbours are: their curvature
+            // holds the contact line's turned normals
+            let mut fade = off_wall[i];
+            if fade == 0.0 {
+                return;
+            }
+            let xi = p.positions()[i];
+            let (mut num, mut den) = (0.0, 0.0);
+            for &j in nl.fluid_fluid.row(i) {
+                let j = j as usize;
+                let r2 = nl.domain.displacement(&xi, &p.positions()[j]).norm_squared();
+                if r2 >= support2 {
+                    continue;
+                }
+                fade = fade.min(off_wall[j]);
+                if fade == 0.0 {
+                    return;
+                }
+                if weight[j] > 0.0 && r2 > min_r * min_r {
+                    let wv = kernel.w(r2.sqrt()) * weight[j] * p.masses()[j] / p.densities()[j];
+                    num += curvature[j] * wv;
+                    den += wv;
+                }
+            }
+            if den > 0.0 {
+                *a -= normal[i] * (fade * two_sigma * (num / den) / p.densities()[i]);
+            }
+        });
         Ok(())
     }
 }

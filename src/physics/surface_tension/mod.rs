@@ -18,7 +18,7 @@ pub mod csf;
 pub mod energy;
 pub mod iif;
 
-pub use csf::{CsfCurvatureForcePass, CsfNormalPass, CsfParams, SurfaceFields};
+pub use csf::{CsfBandForcePass, CsfCurvatureForcePass, CsfNormalPass, CsfParams, SurfaceFields};
 pub use energy::{SurfaceEnergyParams, SurfaceEnergyPass};
 pub use iif::{calibration_factor, force_law, mean_field_strength, potential, wall_ratio_for_angle, IifPass};
 
