@@ -61,7 +61,7 @@ def test_surface_tension_part_runs_every_model(surface_tension_study):
             assert math.isfinite(float(r["error"])), r
     assert (out / "pareto.png").stat().st_size > 1000
     md = (out / "accuracy.md").read_text()
-    assert "**st_laplace**" in md and "**st_mode2**" in md and "load average" in md
+    assert "**st_laplace**" in md and "**st_mode2**" in md and "**st_decay**" in md and "load average" in md
 
 
 def test_laplace_error_separates_csf_from_iif():

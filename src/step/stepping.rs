@@ -155,9 +155,11 @@ impl<const D: usize> Simulation<D> {
                 hazard: "time-step collapse".into(),
                 retry: Default::default(),
                 step: self.ctx.step,
+                // six digits, so that a dt just under the threshold reads as under it
                 message: format!(
-                    "dt = {:.3e} s fell below 1e-3 of the initial acoustic dt {:.3e} s; limiting criterion: {} at particle id {id}",
+                    "dt = {:.6e} s fell below {:.6e} s, 1e-3 of the initial acoustic dt {:.6e} s; limiting criterion: {} at particle id {id}",
                     ts.dt,
+                    1e-3 * self.dt0_acoustic,
                     self.dt0_acoustic,
                     ts.criterion.name()
                 ),

@@ -7,7 +7,7 @@ particle-step, steps taken, peak memory of the run's own process). Each run
 is a fresh process, so peak memory is the run's own and runs do not share
 caches. Output: ``accuracy.csv``, ``accuracy.md`` and ``pareto.png``.
 
-The surface-tension cases (``st_laplace``, ``st_mode2``) compare the
+The surface-tension cases (``st_laplace``, ``st_mode2``, ``st_decay``) compare the
 surface-tension models instead (``SURFACE_TENSION_CONFIGS``), each with the
 kernel it is meant to run with; ``CASE_CONFIGS`` says which configurations
 each case runs, so the flux options and the models are never crossed. The

@@ -43,7 +43,9 @@ SURFACE_TENSION_CONFIGS: Dict[str, Dict[str, Any]] = {
     "csf": dict(surface_tension_model="csf"),
     "iif_paper": dict(surface_tension_model="iif_paper", kernel="cubic", smoothing_ratio=1.3),
     "csf/cubic": dict(surface_tension_model="csf", kernel="cubic", smoothing_ratio=1.3),
-    "csf+monaghan_cleary": dict(surface_tension_model="csf", viscosity_model="monaghan_cleary"),
+    "csf/no-band": dict(surface_tension_model="csf", csf_band=False),
+    "csf/cubic/no-band": dict(surface_tension_model="csf", kernel="cubic", smoothing_ratio=1.3, csf_band=False),
+    "csf+morris": dict(surface_tension_model="csf", viscosity_model="morris"),
     "csf/kdk": dict(surface_tension_model="csf", integrator="kdk"),
     "csf/pec": dict(surface_tension_model="csf", integrator="pec"),
 }
@@ -197,6 +199,23 @@ def _st_mode2_run(sim, periods: float = 3.0, samples_per_period: int = 40) -> Tu
                                 f"fit rms {rms / max(abs(A), 1e-300):.2f} A")
 
 
+def _st_decay_run(sim, periods: float = 4.0, samples_per_period: int = 40) -> Tuple[float, str]:
+    """Amplitude decay error of the damped-cosine fit over 1 to ``periods``
+    theory periods (the first holds the forming surface layer of the viscous
+    mode), against the drop's linear viscous mode
+    (:func:`dropsph.analysis.viscous_drop_mode`)."""
+    from .. import analysis
+
+    meta = sim.scene.meta
+    T = meta["period"]
+    ts, qs = analysis.mode2_series(sim, periods, samples_per_period)
+    late = ts >= T - 1e-12
+    w, g, A, _, _, rms = analysis.fit_damped_cosine(ts[late], qs[late], meta["omega"], meta["decay_rate"])
+    ref = meta["viscous_decay_rate"]
+    return abs(g / ref - 1), (f"decay {g:.1f} vs {ref:.1f} 1/s (Lamb {meta['decay_rate']:.0f}), "
+                              f"T_fit/T {2 * math.pi / w / T:.3f}, fit rms {rms / max(abs(A), 1e-300):.3f} A")
+
+
 #: case -> (builder(level, physics overrides) -> Simulation, run+metric, metric description)
 CASES: Dict[str, Tuple[Callable, Callable, str]] = {
     "hydrostatic": (lambda lv, c: _hydrostatic(lv, c)[0], lambda s: (s.run(5 * math.sqrt(0.1 / 9.81)), _hydrostatic_metric(s))[1],
@@ -211,11 +230,15 @@ CASES: Dict[str, Tuple[Callable, Callable, str]] = {
     "st_mode2": (_st_mode2, _st_mode2_run,
                  "2D mode-2 drop (R = 1 mm, V0 = 0.05 R omega), |T_fit / T - 1| of a damped-cosine fit "
                  "over 3 periods, R/dx = 8, 12, 16"),
+    "st_decay": (_st_mode2, _st_decay_run,
+                 "2D mode-2 drop (R = 1 mm), |decay / viscous mode's - 1| of a damped-cosine fit over 1-4 periods "
+                 "(the linear viscous mode: 36.2 1/s), R/dx = 8, 12, 16"),
 }
 
 #: case -> the configurations it runs (keys of ``ALL_CONFIGS``).
 CASE_CONFIGS: Dict[str, List[str]] = {c: list(CONFIGS) for c in CASES}
-CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic", "csf/kdk", "csf/pec"]
+CASE_CONFIGS["st_laplace"] = ["csf", "iif_paper", "csf/cubic", "csf/no-band", "csf/kdk", "csf/pec"]
 CASE_CONFIGS["st_mode2"] = list(SURFACE_TENSION_CONFIGS)
+CASE_CONFIGS["st_decay"] = list(SURFACE_TENSION_CONFIGS)
 #: The surface-tension part of the study.
-SURFACE_TENSION_CASES = ["st_laplace", "st_mode2"]
+SURFACE_TENSION_CASES = ["st_laplace", "st_mode2", "st_decay"]
