@@ -52,14 +52,18 @@ def _relax(dim, n, dx, t_end=3.0, **kw):
 
 
 @pytest.mark.parametrize(
-    "dim, radii, dx",
-    [(2, (8, 11, 15), 5e-5), (3, (6, 8, 10), 1e-4)],
-    ids=["2d", "3d"],
+    "dim, radii, dx, tolerance",
+    [(2, (8, 11, 15), 5e-5, 0.10), (3, (6, 8, 10), 1e-4, 0.10),
+     pytest.param(2, (8, 11, 15, 20), 5e-5, 0.05, marks=pytest.mark.slow, id="2d-four-radii-slow"),
+     pytest.param(3, (6, 8, 10, 12), 1e-4, 0.05, marks=pytest.mark.slow, id="3d-four-radii-slow")],
+    ids=["2d", "3d", "2d-four-radii-slow", "3d-four-radii-slow"],
 )
-def test_laplace_pressure(dim, radii, dx):
+def test_laplace_pressure(dim, radii, dx, tolerance):
     """p_in = k sigma / R (k = 1 in 2D, 2 in 3D) at three radii: each drop's
     interior pressure (averaged over its third capillary time) within 10% of
-    Laplace, and the slope of p_in against k/R within 10% of sigma. CSF
+    Laplace, and the slope of p_in against k/R within 10% of sigma (5% at
+    four radii in the slow suite; measured 2026-12-17 in 3D at R/dx = 6, 8,
+    10, 12: 1.054, 1.023, 1.013, 1.008 of 2 sigma/R). CSF
     carries no bulk pressure, so the law goes through the origin; a model
     that forgot the free surface's half colour jump would give sigma/2."""
     k = 1 if dim == 2 else 2
@@ -71,7 +75,7 @@ def test_laplace_pressure(dim, radii, dx):
     assert np.all(np.abs(p / laplace - 1) < 0.10), report
     x = k / R
     slope = float(x @ p / (x @ x))
-    assert slope == pytest.approx(SIGMA, rel=0.10), report + f"; slope {slope / SIGMA:.3f} sigma"
+    assert slope == pytest.approx(SIGMA, rel=tolerance), report + f"; slope {slope / SIGMA:.3f} sigma"
 
 
 def _mode2_fit(dim, n, periods):
