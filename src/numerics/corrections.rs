@@ -12,6 +12,7 @@ use crate::numerics::kernel::Kernel;
 use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
 use crate::physics::fluid_rates::lanes::{LaneKernel, F4, LANES};
+use crate::physics::fluid_rates::{refresh_packed, Packed};
 use crate::step::diagnostics::Counters;
 use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
@@ -147,12 +148,12 @@ pub fn moment_matrix<const D: usize>(
 const BATCH: usize = 64;
 
 /// The neighbours of one particle as [`moment_matrix_lanes`] reads them:
-/// fluid and wall rows of indices into the particle arrays.
+/// fluid and wall rows of indices into the packed pair inputs.
 pub struct MomentInputs<'a, const D: usize> {
-    pub positions: &'a [Vector<D>],
-    pub masses: &'a [f64],
-    pub densities: &'a [f64],
-    /// Walls enter with V_w = m_w / rho0.
+    /// Position and, for the fluid, volume V_j = m_j / rho_j of every
+    /// particle (`Packed::vol`, the same division); walls enter with V_w =
+    /// m_w / rho0 from `Packed::m`.
+    pub packed: &'a [Packed<D>],
     pub rest_density: f64,
     pub fluid: &'a [u32],
     pub walls: &'a [u32],
@@ -162,9 +163,11 @@ pub struct MomentInputs<'a, const D: usize> {
 /// m_j / rho_j) and then the wall neighbours (V_w = m_w / rho0), bitwise,
 /// four pairs at a time (`fluid_rates::lanes`): the pairs inside the
 /// support band are collected in list order, their distance, kernel
-/// gradient, volume and the products of the moment are computed on lanes,
-/// and the products are added pair after pair in list order. Performance:
-/// the scalar loop was bound by its square root and two divisions per pair.
+/// gradient and the products of the moment are computed on lanes, and the
+/// products are added pair after pair in list order. Performance: the
+/// scalar loop was bound by its square root and two divisions per pair;
+/// the scan reads one packed entry per neighbour (position and volume in
+/// one cache line) and has no test of which row an entry comes from.
 #[inline(always)]
 pub fn moment_matrix_lanes<const D: usize>(
     kernel: &Kernel,
@@ -181,34 +184,41 @@ pub fn moment_matrix_lanes<const D: usize>(
     let periodic = dom.any_periodic();
     let mut bx = [[0.0f64; BATCH]; D];
     let mut br2 = [0.0f64; BATCH];
-    let mut bm = [0.0f64; BATCH];
-    let mut brho = [0.0f64; BATCH];
+    let mut bv = [0.0f64; BATCH];
     let s = F4::splat;
-    let n_fluid_entries = nb.fluid.len();
-    let total = n_fluid_entries + nb.walls.len();
-    let mut pos = 0;
+    let pk = nb.packed;
+    let (mut fluid, mut walls) = (nb.fluid.iter(), nb.walls.iter());
     // Performance: the scan and the lane loop are separate loops
-    while pos < total {
-        // the entries inside the support band, in list order (fluid, then walls)
+    loop {
+        // the entries inside the support band, in list order (fluid, then
+        // walls); each is written and kept only if inside, without a branch
         let mut len = 0;
-        while pos < total && len < BATCH {
-            let (j, wall) =
-                if pos < n_fluid_entries { (nb.fluid[pos], false) } else { (nb.walls[pos - n_fluid_entries], true) };
-            pos += 1;
-            let j = j as usize;
-            let xj = &nb.positions[j];
-            let x_ij = if periodic { dom.displacement(xi, xj) } else { xi - xj };
+        while len < BATCH {
+            let Some(&j) = fluid.next() else { break };
+            let q = &pk[j as usize];
+            let x_ij = if periodic { dom.displacement(xi, &q.x) } else { xi - q.x };
             let r2 = x_ij.norm_squared();
             for a in 0..D {
                 bx[a][len] = x_ij[a];
             }
             br2[len] = r2;
-            bm[len] = nb.masses[j];
-            brho[len] = if wall { nb.rest_density } else { nb.densities[j] };
+            bv[len] = q.vol;
+            len += (r2 < beyond2) as usize;
+        }
+        while len < BATCH {
+            let Some(&w) = walls.next() else { break };
+            let q = &pk[w as usize];
+            let x_ij = if periodic { dom.displacement(xi, &q.x) } else { xi - q.x };
+            let r2 = x_ij.norm_squared();
+            for a in 0..D {
+                bx[a][len] = x_ij[a];
+            }
+            br2[len] = r2;
+            bv[len] = q.m / nb.rest_density;
             len += (r2 < beyond2) as usize;
         }
         if len == 0 {
-            continue;
+            break;
         }
         // pad the last group with copies of the last pair (never added)
         let end = len.div_ceil(LANES) * LANES;
@@ -217,8 +227,7 @@ pub fn moment_matrix_lanes<const D: usize>(
                 bx[a][k] = bx[a][len - 1];
             }
             br2[k] = br2[len - 1];
-            bm[k] = bm[len - 1];
-            brho[k] = brho[len - 1];
+            bv[k] = bv[len - 1];
         }
         let mut g0 = 0;
         while g0 < len {
@@ -229,7 +238,7 @@ pub fn moment_matrix_lanes<const D: usize>(
             let out_lo = r.lt(s(min_r));
             let out_hi = r.ge(s(support));
             let (_, dw_r) = lk.w_dw_over_r(r);
-            let vj = F4(std::array::from_fn(|l| bm[g0 + l])) / F4(std::array::from_fn(|l| brho[g0 + l]));
+            let vj = F4(std::array::from_fn(|l| bv[g0 + l]));
             let grad: [F4; D] = std::array::from_fn(|a| x[a] * dw_r);
             let term: [[F4; D]; D] = std::array::from_fn(|a| std::array::from_fn(|b| grad[a] * -x[b] * vj));
             for l in 0..LANES.min(len - g0) {
@@ -276,7 +285,14 @@ fn correction_of_avx<const D: usize>(
     correction_of(kernel, lk, dom, xi, nb)
 }
 
-pub struct GradientCorrectionPass;
+/// The kernel-gradient correction matrices of the fluid. It is the first
+/// pass of the evaluation that reads the fluid-rates pass's packed inputs,
+/// so it refreshes them (`fluid_rates::refresh_packed`) and the fluid-rates
+/// pass reuses them.
+pub struct GradientCorrectionPass {
+    /// The scene has walls: the packed inputs read their state.
+    pub walls: bool,
+}
 
 impl<const D: usize> Pass<D> for GradientCorrectionPass {
     fn name(&self) -> &'static str {
@@ -286,15 +302,21 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
         vec!["gradient_correction"]
     }
     fn access(&self) -> Access {
-        Access { reads: Fields::FLUID_STATE | Fields::NEIGHBOURS, writes: Fields::CORRECTION, ..Access::default() }
+        Access {
+            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS | Fields::WALL_STATE.when(self.walls),
+            writes: Fields::CORRECTION | Fields::PACKED,
+            ..Access::default()
+        }
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
-        let p = &ctx.particles;
+        let mut packed = std::mem::take(&mut ctx.packed);
+        refresh_packed(&mut packed, ctx);
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
         let rho0 = ctx.eos.rest_density;
         let lk = LaneKernel::new(&kernel);
+        let pk = &packed[..];
         #[cfg(target_arch = "x86_64")]
         let avx = std::arch::is_x86_feature_detected!("avx");
         let blended: u64 = ctx.correction[..nf]
@@ -303,14 +325,12 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
             .enumerate()
             .map(|(i, l)| {
                 let nb = MomentInputs {
-                    positions: p.positions(),
-                    masses: p.masses(),
-                    densities: p.densities(),
+                    packed: pk,
                     rest_density: rho0,
                     fluid: nl.fluid_fluid.row(i),
                     walls: nl.fluid_wall.row(i),
                 };
-                let xi = &p.positions()[i];
+                let xi = &pk[i].x;
                 #[cfg(target_arch = "x86_64")]
                 let (li, w) = if avx {
                     // SAFETY: the CPU reports AVX
@@ -324,6 +344,7 @@ impl<const D: usize> Pass<D> for GradientCorrectionPass {
                 (w < 1.0) as u64
             })
             .sum();
+        ctx.packed = packed;
         ctx.counters.blended_last.store(blended, Ordering::Relaxed);
         Counters::add(&ctx.counters.blended_total, blended);
         Ok(())
@@ -488,14 +509,16 @@ mod tests {
                         .collect();
                     let fluid: Vec<u32> = near.iter().copied().filter(|j| j % 2 == 0).collect();
                     let walls: Vec<u32> = near.iter().copied().filter(|j| j % 2 == 1).collect();
-                    let nb = MomentInputs {
-                        positions: pts,
-                        masses: &masses,
-                        densities: &densities,
-                        rest_density: 1000.0,
-                        fluid: &fluid,
-                        walls: &walls,
-                    };
+                    let packed: Vec<Packed<D>> = (0..n)
+                        .map(|k| Packed {
+                            x: pts[k],
+                            m: masses[k],
+                            vol: masses[k] / densities[k],
+                            rho: densities[k],
+                            ..Packed::zero()
+                        })
+                        .collect();
+                    let nb = MomentInputs { packed: &packed, rest_density: 1000.0, fluid: &fluid, walls: &walls };
                     let it = fluid
                         .iter()
                         .map(|&j| (pts[j as usize], masses[j as usize] / densities[j as usize]))

@@ -156,10 +156,12 @@ pub struct Context<const D: usize> {
     /// hydrostatic balance is on with walls and without a pairwise surface
     /// tension.
     pub wall_floor_lift: Vec<f64>,
-    /// Each particle's pair-loop inputs packed together, refreshed by the
-    /// fluid-rates pass at every evaluation (fluid and active walls) and
-    /// read by the later passes of the same evaluation that need the same
-    /// inputs (XSPH): one buffer instead of one per pass. Nothing reads it
+    /// Each particle's pair-loop inputs packed together, refreshed at every
+    /// evaluation (fluid and active walls) by the first pass that reads
+    /// them (the gradient correction when it is on, else the fluid-rates
+    /// pass) and read by the later passes of the same evaluation that need
+    /// the same inputs (fluid rates, XSPH): one buffer instead of one per
+    /// pass. Nothing reads it
     /// before it is refreshed, so between evaluations a post-step pass may
     /// use it as scratch (shifting).
     pub packed: Vec<crate::physics::fluid_rates::Packed<D>>,

@@ -169,6 +169,8 @@ fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
                 lanes: <F as LaneFlux<D>>::LANES_PAY,
                 xsph: ph.xsph > 0.0,
                 iif: sw.iif,
+                // the gradient correction, before it, packs them
+                packs: !ph.gradient_correction,
             })
         };
     }
@@ -206,7 +208,7 @@ fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
         }));
     }
     if ph.gradient_correction {
-        passes.push(Box::new(GradientCorrectionPass));
+        passes.push(Box::new(GradientCorrectionPass { walls: sw.walls }));
     }
     passes.push(fluid_rates_pass::<D, F>(flux, ph, sw));
     if sw.gravity {

@@ -11,8 +11,9 @@
 //! The pass refreshes each particle's packed inputs ([`Packed`], kept in
 //! `Context::packed` and reused, never reallocated, from one evaluation to
 //! the next, so a neighbour costs one or two cache lines instead of five
-//! arrays) and then runs the pair loop of `pair_loop` once per fluid
-//! particle.
+//! arrays), unless the gradient correction, which runs before it and reads
+//! them too, already has, and then runs the pair loop of `pair_loop` once
+//! per fluid particle.
 //!
 //! The same loop gathers the pair sums of XSPH and of the IIF surface
 //! tension ([`PairSums`]) when they are on, which the XSPH and IIF passes
@@ -30,7 +31,7 @@ mod pair_loop;
 
 pub use iif_sums::IifSumPass;
 pub use lanes::LaneFlux;
-pub use packed::Packed;
+pub use packed::{refresh as refresh_packed, Packed};
 
 use crate::particles::Vector;
 use crate::step::diagnostics::Counters;
@@ -78,6 +79,10 @@ pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: boo
     pub xsph: bool,
     /// Gather the IIF pair force and virial for [`IifSumPass`].
     pub iif: bool,
+    /// Refresh the packed inputs (`Context::packed`) first; false when an
+    /// earlier pass of the evaluation refreshed them for the same state
+    /// (the gradient correction, which reads them too).
+    pub packs: bool,
 }
 
 impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const KGC: bool> Pass<D>
@@ -111,8 +116,11 @@ impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const
                 | Fields::NEIGHBOURS
                 | Fields::WALL_STATE.when(self.walls)
                 | Fields::CORRECTION.when(KGC)
-                | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity),
-            writes: Fields::PAIR_STATS | Fields::PACKED | Fields::PAIR_SUMS.when(self.xsph || self.iif),
+                | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity)
+                | Fields::PACKED.when(!self.packs),
+            writes: Fields::PAIR_STATS
+                | Fields::PACKED.when(self.packs)
+                | Fields::PAIR_SUMS.when(self.xsph || self.iif),
             adds: Fields::DRHO | Fields::ACC | Fields::DE.when(ENERGY),
             overrides: Fields::NONE,
         }
@@ -120,7 +128,9 @@ impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
         let mut packed = std::mem::take(&mut ctx.packed);
-        packed::refresh(&mut packed, ctx);
+        if self.packs {
+            packed::refresh(&mut packed, ctx);
+        }
         let k = Consts::new(ctx, self.xsph, self.iif);
         #[cfg(target_arch = "x86_64")]
         let avx = self.simd && std::arch::is_x86_feature_detected!("avx");

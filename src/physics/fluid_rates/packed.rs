@@ -16,13 +16,15 @@ use rayon::prelude::*;
 #[repr(C)]
 pub struct Packed<const D: usize> {
     pub x: Vector<D>,
+    /// Volume m / rho (the XSPH weight and the fluid volume of the
+    /// gradient-correction moments). Next to `x`, so that the moments'
+    /// scan reads one cache line per neighbour.
+    pub vol: f64,
     pub v: Vector<D>,
     pub rho: f64,
     pub p: f64,
     pub c: f64,
     pub m: f64,
-    /// Volume m / rho (the XSPH weight).
-    pub vol: f64,
     /// p / rho^2.
     pub p_rho2: f64,
     /// Monaghan 2000 artificial-pressure coefficient R (0 when off):
@@ -67,8 +69,11 @@ impl<const D: usize> Packed<D> {
 
 /// Refresh `packed` for the state in `ctx`: every fluid particle and the
 /// active walls. Only the active walls can be a fluid particle's
-/// neighbour; the other wall entries are never read.
-pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context<D>) {
+/// neighbour; the other wall entries are never read. The first pass of an
+/// evaluation that reads the packed inputs refreshes them (the gradient
+/// correction when it is on, else the fluid-rates pass); it reads the wall
+/// state, so it comes after the wall-state pass.
+pub fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context<D>) {
     let nf = ctx.particles.n_fluid();
     let n = ctx.particles.len();
     if packed.len() != n {
@@ -91,12 +96,12 @@ pub(super) fn refresh<const D: usize>(packed: &mut Vec<Packed<D>>, ctx: &Context
         };
         Packed {
             x: p.positions()[k],
+            vol: p.masses()[k] / rho,
             v: p.velocities()[k],
             rho,
             p: pr,
             c: eos.sound(rho),
             m: p.masses()[k],
-            vol: p.masses()[k] / rho,
             p_rho2,
             tens,
         }

@@ -76,6 +76,7 @@ fn rates_bits<F: LaneFlux<2>, const VISC: bool, const ENERGY: bool>(
         lanes: true,
         xsph: false,
         iif: false,
+        packs: true,
     };
     sim.ctx.rates.zero();
     pass.run(&mut sim.ctx).unwrap();
@@ -204,6 +205,7 @@ fn pass_bits<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: boo
         lanes,
         xsph,
         iif,
+        packs: true,
     };
     sim.ctx.rates.zero();
     pass.run(&mut sim.ctx).unwrap();
@@ -532,6 +534,7 @@ fn pair_loop_timing() {
                 lanes,
                 xsph,
                 iif,
+                packs: true,
             };
             let mut best = f64::INFINITY;
             for _ in 0..5 {
