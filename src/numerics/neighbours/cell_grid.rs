@@ -143,14 +143,18 @@ impl<const D: usize> CellGrid<D> {
     ) {
         let a = self.entries.partition_point(|e| e.0 < klo);
         let b = a + self.entries[a..].partition_point(|e| e.0 <= khi);
+        // Performance: every candidate is written and kept only if it is a
+        // neighbour, without a branch on the distance (a third to a half
+        // of the candidates of the 3^D cells are, in no predictable order)
+        let start = out.len();
+        out.resize(start + (b - a), 0);
+        let slots = &mut out[start..];
+        let mut n = 0;
         for &(_, j) in &self.entries[a..b] {
-            if j == exclude {
-                continue;
-            }
             let d = self.domain.displacement(x, &positions[j as usize]);
-            if d.norm_squared() < r2 {
-                out.push(j);
-            }
+            slots[n] = j;
+            n += ((d.norm_squared() < r2) & (j != exclude)) as usize;
         }
+        out.truncate(start + n);
     }
 }
