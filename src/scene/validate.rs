@@ -190,7 +190,7 @@ impl<const D: usize> SceneConfig<D> {
         let mut out = Vec::new();
         for (i, x) in self.fluid_positions.iter().enumerate() {
             out.clear();
-            grid.query(&all, x, 2.0 * self.h(), u32::MAX, &mut out);
+            grid.query(x, 2.0 * self.h(), u32::MAX, &mut out);
             let s: f64 = out.iter().map(|&w| kernel.w(dom.displacement(x, &all[w as usize]).norm())).sum::<f64>() * vol;
             let touching = out.iter().any(|&w| dom.displacement(x, &all[w as usize]).norm() < 0.5 * dx * (1.0 - 1e-9));
             if s > critical || touching {
@@ -206,7 +206,7 @@ impl<const D: usize> SceneConfig<D> {
         let need = self.required_wall_layers();
         let has_wall_at = |p: &Vector<D>, out: &mut Vec<u32>| {
             out.clear();
-            grid.query(&all, p, 0.3 * dx, u32::MAX, out);
+            grid.query(p, 0.3 * dx, u32::MAX, out);
             !out.is_empty()
         };
         for w in 0..nw {

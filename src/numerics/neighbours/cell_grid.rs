@@ -23,6 +23,11 @@ pub struct CellGrid<const D: usize> {
     domain: Domain<D>,
     /// (cell key, particle index), sorted.
     entries: Vec<(u64, u32)>,
+    /// The binned positions in entry order. Performance: a query reads its
+    /// candidates' positions in sequence instead of from the particle
+    /// arrays in index order (most candidates are not neighbours, and in
+    /// 3D a query has some 700 of them).
+    xs: Vec<Vector<D>>,
     /// Dense table of the cells of the binned particles' bounding box (see
     /// [`CellTable`]); `None` when it would hold too many cells for the
     /// entries (a few particles far from the rest), and the query then
@@ -90,7 +95,16 @@ impl<const D: usize> CellGrid<D> {
                 c = c.max(domain.length[a] / n as f64);
             }
         }
-        Self { cell: c, inv_cell: 1.0 / c, origin: domain.lo, n_cells, domain, entries: Vec::new(), table: None }
+        Self {
+            cell: c,
+            inv_cell: 1.0 / c,
+            origin: domain.lo,
+            n_cells,
+            domain,
+            entries: Vec::new(),
+            xs: Vec::new(),
+            table: None,
+        }
     }
 
     #[inline]
@@ -131,7 +145,11 @@ impl<const D: usize> CellGrid<D> {
                 .map(|(k, x)| (Self::key(&this.coords(x)), (start + k) as u32)),
         );
         entries.par_sort_unstable();
+        let mut xs = std::mem::take(&mut self.xs);
+        xs.clear();
+        xs.par_extend(entries.par_iter().with_min_len(crate::MIN_PAR_LEN_CHEAP).map(|&(_, j)| positions[j as usize]));
         self.entries = entries;
+        self.xs = xs;
         self.table = self.cell_table();
     }
 
@@ -178,18 +196,21 @@ impl<const D: usize> CellGrid<D> {
     /// find nothing until the next `rebuild`.
     pub fn release(&mut self) {
         self.entries = Vec::new();
+        self.xs = Vec::new();
         self.table = None;
     }
 
     /// Heap bytes held, for the memory accounting.
     pub fn heap_bytes(&self) -> usize {
         self.entries.capacity() * std::mem::size_of::<(u64, u32)>()
+            + self.xs.capacity() * std::mem::size_of::<Vector<D>>()
             + self.table.as_ref().map_or(0, |t| t.starts.capacity() * 4)
     }
 
     /// Append every binned particle j != `exclude` with |x - x_j| < radius,
-    /// in entry order (cell key, then particle index).
-    pub fn query(&self, positions: &[Vector<D>], x: &Vector<D>, radius: f64, exclude: u32, out: &mut Vec<u32>) {
+    /// in entry order (cell key, then particle index), from the positions
+    /// the grid was built with.
+    pub fn query(&self, x: &Vector<D>, radius: f64, exclude: u32, out: &mut Vec<u32>) {
         debug_assert!(radius <= self.cell * (1.0 + 1e-12));
         let r2 = radius * radius;
         let c = self.coords(x);
@@ -210,27 +231,17 @@ impl<const D: usize> CellGrid<D> {
                 for off in -1i64..=1 {
                     let mut c1 = cc;
                     c1[0] = (c[0] + off).rem_euclid(self.n_cells[0]);
-                    self.scan(positions, x, r2, exclude, &c1, c1[0], c1[0], out);
+                    self.scan(x, r2, exclude, &c1, c1[0], c1[0], out);
                 }
             } else {
-                self.scan(positions, x, r2, exclude, &cc, c[0] - 1, c[0] + 1, out);
+                self.scan(x, r2, exclude, &cc, c[0] - 1, c[0] + 1, out);
             }
         }
     }
 
     #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn scan(
-        &self,
-        positions: &[Vector<D>],
-        x: &Vector<D>,
-        r2: f64,
-        exclude: u32,
-        row: &[i64; D],
-        x0: i64,
-        x1: i64,
-        out: &mut Vec<u32>,
-    ) {
+    fn scan(&self, x: &Vector<D>, r2: f64, exclude: u32, row: &[i64; D], x0: i64, x1: i64, out: &mut Vec<u32>) {
         // the cells (x0..=x1, row[1..]): consecutive keys
         let (a, b) = match &self.table {
             Some(t) => t.range(row, x0, x1),
@@ -250,8 +261,8 @@ impl<const D: usize> CellGrid<D> {
         out.resize(start + (b - a), 0);
         let slots = &mut out[start..];
         let mut n = 0;
-        for &(_, j) in &self.entries[a..b] {
-            let d = self.domain.displacement(x, &positions[j as usize]);
+        for (&(_, j), xj) in self.entries[a..b].iter().zip(&self.xs[a..b]) {
+            let d = self.domain.displacement(x, xj);
             slots[n] = j;
             n += ((d.norm_squared() < r2) & (j != exclude)) as usize;
         }

@@ -132,9 +132,9 @@ impl<const D: usize> NeighbourLists<D> {
         let n_wall = self.reference.len() - n_fluid;
         {
             let (positions, fg, wg) = (&self.reference, &self.fluid_grid, &self.wall_grid);
-            self.fluid_fluid.build(n_fluid, |i, out| fg.query(positions, &positions[i], r, i as u32, out));
+            self.fluid_fluid.build(n_fluid, |i, out| fg.query(&positions[i], r, i as u32, out));
             if n_wall > 0 {
-                self.fluid_wall.build(n_fluid, |i, out| wg.query(positions, &positions[i], r, u32::MAX, out));
+                self.fluid_wall.build(n_fluid, |i, out| wg.query(&positions[i], r, u32::MAX, out));
             }
         }
         if n_wall > 0 {
@@ -142,9 +142,8 @@ impl<const D: usize> NeighbourLists<D> {
             let (positions, fg, active) = (&self.reference, &self.fluid_grid, &self.active_walls);
             // the relation is symmetric, so these rows are the full wall's
             // rows of the active walls, in the same order
-            self.wall_fluid.build(active.len(), |k, out| {
-                fg.query(positions, &positions[n_fluid + active[k] as usize], r, u32::MAX, out)
-            });
+            self.wall_fluid
+                .build(active.len(), |k, out| fg.query(&positions[n_fluid + active[k] as usize], r, u32::MAX, out));
         }
         // Memory: the fluid grid is rebuilt at every build and read only
         // by it, so its entries are not kept between builds (the wall grid,
