@@ -122,11 +122,11 @@ def drop_decay(model, n=12, periods=3.0, samples_per_period=40):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured at R/dx = 12 over 3 periods: monaghan_cleary decays at 14.3 1/s, morris at 6.8 1/s, theory "
-    "4 nu/R^2 = 40 1/s (R/dx = 25: 21.5 and 10.4). The instantaneous dissipation of the disc in its "
-    "initial strain is 0.90 of 2 mu e:e (0.45 with morris); a viscosity sweep gives decay = -12 1/s + "
-    "0.65 x theory with monaghan_cleary, i.e. the inviscid CSF drop gains energy (without viscosity it "
-    "clumps) and the surface layer dissipates less as the lattice near the surface disorders"))
+    "measured 2026-12-17 at R/dx = 12 over 0-3 periods, with the CSF surface band: monaghan_cleary decays at "
+    "23.2 1/s, morris at 13.5 1/s, against Lamb's 4 nu/R^2 = 40 1/s (the viscous mode of the drop is 36.2; "
+    "test_surface_tension_csf.py compares with it, over 1-4 periods at R/dx = 16, and passes). Before the "
+    "band: 14.3 and 6.8. The instantaneous dissipation of the disc in its initial strain is 0.90 of "
+    "2 mu e:e (0.45 with morris)"))
 def test_mode2_drop_decay_rate_with_monaghan_cleary():
     g, gamma = drop_decay("monaghan_cleary")
     assert g == pytest.approx(gamma, rel=0.30), f"decay {g:.2f} 1/s vs theory {gamma:.1f} 1/s"
@@ -134,7 +134,7 @@ def test_mode2_drop_decay_rate_with_monaghan_cleary():
 
 def test_mode2_drop_monaghan_cleary_damps_about_twice_as_much():
     """What the form does change: the fitted decay rate of the drop about
-    doubles (measured 14.3 against 6.8 1/s at R/dx = 12), in line with the
+    nearly doubles (measured 23.2 against 13.5 1/s at R/dx = 12), in line with the
     doubled strain dissipation."""
     g_mc, gamma = drop_decay("monaghan_cleary")
     g_morris, _ = drop_decay("morris")
