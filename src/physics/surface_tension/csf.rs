@@ -399,6 +399,11 @@ impl<const D: usize> Pass<D> for CsfBandForcePass {
             let (mut num, mut den) = (0.0, 0.0);
             for &j in nl.fluid_fluid.row(i) {
                 let j = j as usize;
+                // most neighbours of an interior particle neither carry a
+                // curvature nor lie near a wall: nothing to read from them
+                if weight[j] == 0.0 && off_wall[j] == 1.0 {
+                    continue;
+                }
                 let r2 = nl.domain.displacement(&xi, &p.positions()[j]).norm_squared();
                 if r2 >= support2 {
                     continue;
