@@ -56,6 +56,14 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
              along x_ij proportional to v_ij . x_ij; it dissipates 2 mu e:e (docs/theory.md §5.1).",
         ),
     spec("wall_slip", Choice(&["no-slip", "free-slip"]), Value::Choice("no-slip"), "").doc("Viscous wall condition."),
+    spec("wall_mirror", Choice(&["full", "normal"]), Value::Choice("full"), "")
+        .doc("The velocity a wall presents to the Riemann flux: the whole velocity reversed, or its normal part.")
+        .details(
+            "``\"full\"`` (the spec's v_R = -v_i) also reverses the velocity along the wall, which the solver \
+             dissipates as a wall friction of order rho c0 |v_t| that lifts a fast film off the wall; \
+             ``\"normal\"`` reverses only the normal velocity, so a flow along a free-slip wall keeps its \
+             momentum (docs/theory.md §8).",
+        ),
     spec("shepard_every", Steps, Value::Steps(0), "").doc("Shepard density re-initialisation every N steps; 0 = off."),
     spec("gradient_correction", Bool, Value::Bool(false), "").doc("Kernel-gradient correction (paper eqs. 13-14)."),
     spec("energy", Bool, Value::Bool(false), "").doc("Integrate the internal energy equation (diagnostic only)."),

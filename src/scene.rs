@@ -13,7 +13,7 @@ use crate::numerics::neighbours::Domain;
 use crate::particles::Vector;
 use crate::physics::surface_tension::SurfaceTensionModel;
 use crate::physics::viscosity::ViscosityModel;
-use crate::step::pipeline::WallSlip;
+use crate::step::pipeline::{WallMirror, WallSlip};
 
 mod validate;
 
@@ -51,6 +51,8 @@ pub struct PhysicsConfig {
     /// The discrete form of the laminar viscous force.
     pub viscosity_model: ViscosityModel,
     pub wall_slip: WallSlip,
+    /// What the Riemann flux of a wall pair mirrors.
+    pub wall_mirror: WallMirror,
     /// Shepard re-initialisation every N steps; 0 = off.
     pub shepard_every: u64,
     pub gradient_correction: bool,
@@ -107,6 +109,7 @@ impl Default for PhysicsConfig {
             viscosity: None,
             viscosity_model: ViscosityModel::Morris,
             wall_slip: WallSlip::NoSlip,
+            wall_mirror: WallMirror::Full,
             shepard_every: 0,
             gradient_correction: false,
             energy: false,

@@ -117,6 +117,7 @@ class _PhysicsDict(TypedDict, total=False):
     viscosity: Optional[float]
     viscosity_model: Optional[Literal["morris", "monaghan_cleary"]]
     wall_slip: Optional[Literal["no-slip", "free-slip"]]
+    wall_mirror: Optional[Literal["full", "normal"]]
     shepard_every: Optional[int]
     gradient_correction: Optional[bool]
     energy: Optional[bool]

@@ -8,7 +8,7 @@ use crate::error::SimError;
 use crate::physics::surface_tension::SurfaceTensionModel;
 use crate::physics::viscosity::ViscosityModel;
 use crate::scene::{Formulation, IntegratorKind, PhysicsConfig};
-use crate::step::pipeline::WallSlip;
+use crate::step::pipeline::{WallMirror, WallSlip};
 
 /// "'a', 'b' or 'c'", as the messages list the choices.
 pub(super) fn quoted_list(choices: &[&str]) -> String {
@@ -67,6 +67,12 @@ pub fn set(p: &mut PhysicsConfig, name: &str, value: Value<'_>) -> Result<(), Si
             p.wall_slip = match c {
                 "free-slip" => WallSlip::FreeSlip,
                 _ => WallSlip::NoSlip,
+            }
+        }
+        ("wall_mirror", Value::Choice(c)) => {
+            p.wall_mirror = match c {
+                "normal" => WallMirror::Normal,
+                _ => WallMirror::Full,
             }
         }
         ("shepard_every", Value::Steps(n)) => p.shepard_every = n as u64,

@@ -49,8 +49,13 @@ pub trait Flux<const D: usize>: Copy + Send + Sync {
     /// p_i - p_j that hydrostatic equilibrium explains (rho g . x_ij, or 0),
     /// which the Riemann flux must not diffuse.
     fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D>;
-    /// The velocity a fixed wall particle presents to fluid particle i.
-    fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D>;
+    /// Whether [`Flux::wall_side_velocity`] reads the wall normal (the
+    /// pair loop computes it only then).
+    const MIRRORS_WALL_VELOCITY: bool;
+    /// The velocity a fixed wall particle presents to fluid particle i;
+    /// `n_wall` is the unit normal of the wall i sees (out of the wall),
+    /// None where it is not defined.
+    fn wall_side_velocity(&self, v_i: &Vector<D>, n_wall: Option<&Vector<D>>) -> Vector<D>;
     /// Only the `xsph` field of [`Flux::pair`] (the XSPH pass needs nothing
     /// else); fluxes override it to skip the rest of the pair state.
     #[inline(always)]
@@ -69,13 +74,14 @@ pub struct ClassicFlux;
 
 impl<const D: usize> Flux<D> for ClassicFlux {
     const NAME: &'static str = "classic";
+    const MIRRORS_WALL_VELOCITY: bool = false;
     #[inline(always)]
     fn pair(&self, i: &SideState<D>, j: &SideState<D>, _e_ij: &Vector<D>, _dp_static: f64) -> PairFlux<D> {
         let v_ij = i.v - j.v;
         PairFlux { cont: v_ij, press: i.p_rho2 + j.p_rho2, work: v_ij * 0.5, xsph: v_ij * -0.5 }
     }
     #[inline(always)]
-    fn wall_side_velocity(&self, _v_i: &Vector<D>) -> Vector<D> {
+    fn wall_side_velocity(&self, _v_i: &Vector<D>, _n_wall: Option<&Vector<D>>) -> Vector<D> {
         // the wall's own velocity (fixed walls: zero)
         Vector::<D>::zeros()
     }
@@ -147,6 +153,7 @@ pub struct RiemannFlux {
 
 impl<const D: usize> Flux<D> for RiemannFlux {
     const NAME: &'static str = "riemann";
+    const MIRRORS_WALL_VELOCITY: bool = true;
     #[inline(always)]
     fn pair(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> PairFlux<D> {
         let s = star_state_balanced(i, j, e_ij, self.eta, dp_static);
@@ -154,9 +161,20 @@ impl<const D: usize> Flux<D> for RiemannFlux {
         PairFlux { cont: dv * 2.0, press: 2.0 * s.p_star / (i.rho * j.rho), work: dv, xsph: -dv }
     }
     #[inline(always)]
-    fn wall_side_velocity(&self, v_i: &Vector<D>) -> Vector<D> {
-        // mirrored state v_R = 2 v_w - v_i with v_w = 0 (docs/theory.md §8)
-        -v_i
+    fn wall_side_velocity(&self, v_i: &Vector<D>, n_wall: Option<&Vector<D>>) -> Vector<D> {
+        // The mirror state of a fixed wall reverses the velocity along the
+        // wall normal only (v_R = v_i - 2 (v_i . n) n, docs/theory.md §8):
+        // the Riemann problem of a pair then sees no jump in the velocity
+        // along the wall. Reversing all of v_i would make a flow along the
+        // wall a jump that the solver dissipates at rho c0 |v|: a wall
+        // friction that grows with c0 and, under the limiter (which keeps
+        // only the compressive pairs ahead), a lift off the wall. Without a
+        // normal (`wall_mirror="full"`, or i between two facing walls) the
+        // whole velocity is mirrored.
+        match n_wall {
+            Some(n) => v_i - n * (2.0 * v_i.dot(n)),
+            None => -v_i,
+        }
     }
     #[inline(always)]
     fn xsph_velocity(&self, i: &SideState<D>, j: &SideState<D>, e_ij: &Vector<D>, dp_static: f64) -> Vector<D> {
@@ -261,5 +279,31 @@ mod tests {
         let lim = star_state(&i, &j, &e, Some(3.0));
         let full = star_state(&i, &j, &e, None);
         assert!((lim.p_star - full.p_star).abs() < 1e-9 && lim.p_star > 0.0);
+    }
+
+    /// The wall mirror reverses the normal velocity only: a particle sliding
+    /// along the wall meets no velocity jump (its pair with a wall particle
+    /// ahead adds no dissipative pressure under either solver), one moving
+    /// into the wall meets the full jump, and without a normal the whole
+    /// velocity is mirrored.
+    #[test]
+    fn wall_mirror_reverses_the_normal_velocity_only() {
+        let f = RiemannFlux { eta: Some(3.0) };
+        let n = V::new(0.0, 1.0);
+        let slide = V::new(2.0, 0.0);
+        assert_eq!(f.wall_side_velocity(&slide, Some(&n)), slide);
+        let into = V::new(0.5, -1.0);
+        assert_eq!(f.wall_side_velocity(&into, Some(&n)), V::new(0.5, 1.0));
+        assert_eq!(f.wall_side_velocity(&into, None), -into);
+        // a wall particle ahead and below: e_ij points from it to i
+        let e = V::new(-0.6, 0.8);
+        let i = st(slide, 1000.0, 0.0, 20.0);
+        for eta in [None, Some(3.0)] {
+            let fl = RiemannFlux { eta };
+            let w = st(fl.wall_side_velocity(&slide, Some(&n)), 1000.0, 0.0, 20.0);
+            assert!(star_state(&i, &w, &e, eta).p_star.abs() < 1e-12);
+            let full = st(-slide, 1000.0, 0.0, 20.0);
+            assert!(star_state(&i, &full, &e, eta).p_star > 1e3);
+        }
     }
 }

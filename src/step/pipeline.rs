@@ -29,6 +29,16 @@ pub enum WallSlip {
     FreeSlip,
 }
 
+/// The velocity a fixed wall presents to the Riemann flux of a fluid-wall
+/// pair (docs/theory.md §8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallMirror {
+    /// The whole velocity reversed, v_R = -v_i.
+    Full,
+    /// Only its component along the wall normal reversed.
+    Normal,
+}
+
 /// Physical numbers the passes read (derived from the scene once).
 #[derive(Clone, Debug)]
 pub struct Params<const D: usize> {
@@ -39,6 +49,7 @@ pub struct Params<const D: usize> {
     /// The discrete form of the viscous force (read only when viscosity is on).
     pub viscosity_model: crate::physics::viscosity::ViscosityModel,
     pub wall_slip: WallSlip,
+    pub wall_mirror: WallMirror,
     /// Monaghan artificial viscosity alpha and beta.
     pub av_alpha: f64,
     pub av_beta: f64,

@@ -104,6 +104,7 @@ impl<const D: usize> Simulation<D> {
             viscosity: scheme.viscosity,
             viscosity_model: ph.viscosity_model,
             wall_slip: ph.wall_slip,
+            wall_mirror: ph.wall_mirror,
             av_alpha: ph.artificial_viscosity,
             av_beta: ph.artificial_viscosity_beta,
             xsph: ph.xsph,

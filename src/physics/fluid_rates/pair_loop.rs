@@ -9,7 +9,7 @@ use crate::particles::Vector;
 use crate::physics::riemann::SideState;
 use crate::physics::surface_tension::force_law;
 use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
-use crate::step::pipeline::{Context, Matrix, PairStats, WallSlip};
+use crate::step::pipeline::{Context, Matrix, PairStats, WallMirror, WallSlip};
 
 pub(super) struct Out<const D: usize> {
     pub(super) drho: f64,
@@ -72,6 +72,37 @@ fn iif_pair<const D: usize>(
         *force += x_ij * (s / r);
         *virial += s * r;
     }
+}
+
+/// The unit normal of the wall that fluid particle i sees, pointing out of
+/// the wall: the direction of -sum_w m_w grad_i W_iw over its wall
+/// neighbours. None where the wall gradients do not lean to one side (the
+/// sum is under a fifth of sum_w m_w |grad_i W_iw|: i between two facing
+/// walls) or i has no wall in reach.
+#[inline(always)]
+fn wall_normal<const D: usize>(
+    ctx: &Context<D>,
+    k: &Consts,
+    pk: &[Packed<D>],
+    i: usize,
+    disp: &impl Fn(&Vector<D>) -> Vector<D>,
+) -> Option<Vector<D>> {
+    let mut n = Vector::<D>::zeros();
+    let mut total = 0.0;
+    for &w in ctx.neighbours.fluid_wall.row(i) {
+        let q = &pk[w as usize];
+        let x_iw = disp(&q.x);
+        let r2 = x_iw.norm_squared();
+        if r2 >= k.max_r2 || r2 < k.min_r2 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let (_, dw_r) = ctx.kernel.w_dw_over_r(r);
+        n -= x_iw * (dw_r * q.m);
+        total -= dw_r * r * q.m;
+    }
+    let norm = n.norm();
+    (norm > 0.2 * total && norm > 0.0).then(|| n / norm)
 }
 
 /// Numbers every particle of one evaluation shares, derived once per
@@ -233,6 +264,13 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
 
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
         let nf = ctx.particles.n_fluid();
+        // The wall's normal as particle i sees it, for the Riemann mirror
+        // (the flux reverses only the velocity along it).
+        let n_wall = if F::MIRRORS_WALL_VELOCITY && prm.wall_mirror == WallMirror::Normal {
+            wall_normal(ctx, k, pk, i, &disp)
+        } else {
+            None
+        };
         for &w in nl.fluid_wall.row(i) {
             let w = w as usize;
             let q = &pk[w];
@@ -260,7 +298,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let e_ij = x_ij / r;
             let grad = x_ij * dw_r;
             let rho_w = q.rho;
-            let sw = SideState { v: self.flux.wall_side_velocity(&si.v), ..q.side() };
+            let sw = SideState { v: self.flux.wall_side_velocity(&si.v, n_wall.as_ref()), ..q.side() };
             let g = if KGC { li * grad } else { grad };
             // Where the floor lifted the wall pressure (wall particles beside
             // and above a free surface, whose hydrostatic extrapolation is

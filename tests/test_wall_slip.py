@@ -1,0 +1,74 @@
+"""A block of liquid sliding along a flat wall (docs/theory.md §8).
+
+Without viscosity, or on a free-slip wall, nothing acts on the block along
+the wall: it keeps its momentum and stays on the wall whatever c0. With
+``wall_mirror="normal"`` the Riemann flux of a wall pair reverses only the
+velocity along the wall normal, and the block slides freely. The default
+``"full"`` mirror reverses the whole velocity, which the solver dissipates as
+a wall friction (a strict xfail with its numbers).
+"""
+
+import numpy as np
+import pytest
+
+from dropsph import Physics, Scene, Simulation
+from dropsph.scenes._geometry import lattice_block
+
+DX = 1e-3
+U = 1.0
+
+
+def _slide(dim: int, wall_slip: str, sound_speed: float, viscosity=None, wall_mirror="normal"):
+    span = [0.0, 0.06] if dim == 2 else [0.0, 0.03]
+    lo = [span[0]] + [0.0] * (dim - 2) + [0.0]
+    hi = [span[1]] + [0.012] * (dim - 2) + [0.02 if dim == 2 else 0.012]
+    fluid = lattice_block(lo, hi, DX)
+    wall = lattice_block([-0.05] + [-0.01] * (dim - 2) + [-3 * DX], [0.15] + [0.022] * (dim - 2) + [0.0], DX)
+    v = np.zeros_like(fluid)
+    v[:, 0] = U
+    physics = Physics(sound_speed=sound_speed, gravity=(0.0,) * dim, viscosity=viscosity, wall_slip=wall_slip,
+                      tensile_correction=0.2, wall_mirror=wall_mirror)
+    sim = Simulation(Scene(dim, DX, fluid, fluid_velocities=v, wall_positions=wall, physics=physics))
+    sim.run(0.01 if dim == 2 else 0.004)
+    x = np.asarray(sim.positions)[: sim.n_fluid]
+    vx = np.asarray(sim.velocities)[: sim.n_fluid, 0]
+    return vx.mean(), vx[x[:, -1] < 1.5 * DX].mean(), x[:, -1].min() / DX
+
+
+@pytest.mark.parametrize("sound_speed", [10.0, 40.0])
+def test_inviscid_block_slides_freely_in_2d(sound_speed):
+    mean, bottom, lowest = _slide(2, "free-slip", sound_speed)
+    # measured: mean 0.9998-0.9999 U, bottom row 0.998-0.999 U, lowest 0.58-0.62 dx
+    assert abs(mean - U) < 1e-3 * U
+    assert bottom > 0.99 * U
+    assert lowest < 0.75
+
+
+def test_inviscid_block_slides_freely_in_3d():
+    mean, bottom, lowest = _slide(3, "free-slip", 20.0)
+    assert abs(mean - U) < 1e-3 * U
+    assert bottom > 0.99 * U
+    assert lowest < 0.75
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "measured (wall_mirror='full', the default): the block loses 3.6-4.9% of its momentum in 10 ms, its bottom "
+    "row slows to 0.53-0.59 U and lifts to 0.84-1.25 dx above the wall at c0 = 10-40 m/s; docs/theory.md §8"))
+def test_inviscid_block_slides_freely_with_the_default_wall():
+    mean, bottom, lowest = _slide(2, "free-slip", 20.0, wall_mirror="full")
+    assert abs(mean - U) < 1e-3 * U and bottom > 0.99 * U and lowest < 0.75
+
+
+def test_viscous_block_loses_rayleighs_momentum_to_a_no_slip_wall():
+    """With viscosity only the no-slip wall's viscous term slows the block:
+    Stokes's first problem loses 2 mu U sqrt(T / (pi nu)) per unit wall
+    length by time T (mu = 0.05 Pa s, T = 10 ms: 4.0% of the block's
+    momentum; measured 3.15%, -21%, with the lowest row at 0.38-0.5 dx
+    from a wall whose no-slip plane is resolved to about dx/2)."""
+    mu, T, length, height = 0.05, 0.01, 0.06, 0.02
+    nu = mu / 1000.0
+    expected = 2 * mu * U * np.sqrt(T / (np.pi * nu)) * length / (1000.0 * length * height * U)
+    free_mean, free_bottom, _ = _slide(2, "free-slip", 20.0, viscosity=mu)
+    stuck_mean, _, _ = _slide(2, "no-slip", 20.0, viscosity=mu)
+    assert free_bottom > 0.99 * U and abs(free_mean - U) < 1e-3 * U
+    assert (U - stuck_mean) / U == pytest.approx(expected, rel=0.25)
