@@ -26,6 +26,7 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann+kgc": dict(formulation="riemann", gradient_correction=True),
     "riemann+xsph": dict(formulation="riemann", xsph=0.3),
     "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
+    "riemann/normal-wall": dict(formulation="riemann", wall_mirror="normal"),
     "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
     "riemann/pec": dict(formulation="riemann", integrator="pec"),
     "classic/kdk": dict(formulation="classic", integrator="kdk"),
