@@ -100,9 +100,9 @@ def drop_impact(
         sound_speed=sound_speed, wall_slip="no-slip", tensile_correction=0.2,
         far_field_radius=20 * diameter, csf_band=False,
         # the paper's IIF until CSF passes the impact cases: CSF pairs the
-        # lamella rim without particle shifting, and with shifting 2 it runs
-        # but puts We 760 behind We 483 at t* = 1 (D/dx = 30) and does not
-        # recoil on a 90 deg wall (docs/calibration.md §7)
+        # lamella rim without particle shifting, and with shifting 2 its
+        # lamella is lifted off the wall by the full wall mirror's friction,
+        # which the IIF's wall adhesion resists (docs/validation.md §9)
         surface_tension_model="iif_paper",
     )
     phys = _physics(physics, defaults, overrides)
