@@ -72,3 +72,20 @@ def test_viscous_block_loses_rayleighs_momentum_to_a_no_slip_wall():
     stuck_mean, _, _ = _slide(2, "no-slip", 20.0, viscosity=mu)
     assert free_bottom > 0.99 * U and abs(free_mean - U) < 1e-3 * U
     assert (U - stuck_mean) / U == pytest.approx(expected, rel=0.25)
+
+
+def test_classic_block_without_artificial_viscosity_slides_freely():
+    """The classical flux sees the wall's own velocity and no mirror; with
+    alpha = 0 nothing rubs (with alpha = 0.02 and 0.1 the artificial
+    viscosity of the wall pairs does: 0.988 and 0.957 U after 10 ms,
+    measured; docs/validation.md §9)."""
+    fluid = lattice_block([0.0, 0.0], [0.06, 0.02], DX)
+    wall = lattice_block([-0.05, -3 * DX], [0.15, 0.0], DX)
+    v = np.zeros_like(fluid)
+    v[:, 0] = U
+    physics = Physics(formulation="classic", sound_speed=20.0, gravity=(0.0, 0.0), wall_slip="free-slip",
+                      tensile_correction=0.2)
+    sim = Simulation(Scene(2, DX, fluid, fluid_velocities=v, wall_positions=wall, physics=physics))
+    sim.run(0.01)
+    vx = np.asarray(sim.velocities)[: sim.n_fluid, 0]
+    assert abs(vx.mean() - U) < 1e-3 * U
