@@ -83,8 +83,8 @@ def test_classic_block_without_artificial_viscosity_slides_freely():
     wall = lattice_block([-0.05, -3 * DX], [0.15, 0.0], DX)
     v = np.zeros_like(fluid)
     v[:, 0] = U
-    physics = Physics(formulation="classic", sound_speed=20.0, gravity=(0.0, 0.0), wall_slip="free-slip",
-                      tensile_correction=0.2)
+    physics = Physics(formulation="classic", artificial_viscosity=0.0, sound_speed=20.0, gravity=(0.0, 0.0),
+                      wall_slip="free-slip", tensile_correction=0.2)
     sim = Simulation(Scene(2, DX, fluid, fluid_velocities=v, wall_positions=wall, physics=physics))
     sim.run(0.01)
     vx = np.asarray(sim.velocities)[: sim.n_fluid, 0]
