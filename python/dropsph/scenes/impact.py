@@ -70,7 +70,9 @@ def drop_impact(
         ``~/.cache/dropsph``); a cached drop is bitwise the one a fresh
         relaxation gives (:mod:`dropsph.relaxation`).
     wall_half_width : float, optional
-        Wall extends over ``|x|`` <= this (default 4 D).
+        Wall extends over ``|x|`` <= this (default 4 D). With
+        ``wall_mirror="normal"`` the 2D lamella slides freely and reaches
+        4 D by t* = 1.3 at We 483-760 (D/dx = 30); 9 D holds it to t* = 5.
     sound_speed : float, optional
         c0 in m/s. Default: the paper's 75 m/s, raised to 10 U when the
         impact is faster than 7.5 m/s, so that the Mach number stays below
