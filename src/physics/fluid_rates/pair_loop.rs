@@ -265,8 +265,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
         // wall neighbours: Adami state, flux-specific wall velocity, L_w = L_i
         let nf = ctx.particles.n_fluid();
         // The wall's normal as particle i sees it, for the Riemann mirror
-        // (the flux reverses only the velocity along it); it needs all of
-        // i's wall pairs, so it takes its own pass over them.
+        // (the flux reverses only the velocity along it).
         let n_wall = if F::MIRRORS_WALL_VELOCITY && prm.wall_mirror == WallMirror::Normal {
             wall_normal(ctx, k, pk, i, &disp)
         } else {
@@ -301,15 +300,6 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let rho_w = q.rho;
             let sw = SideState { v: self.flux.wall_side_velocity(&si.v, n_wall.as_ref()), ..q.side() };
             let g = if KGC { li * grad } else { grad };
-            // With the normal mirror the continuity sees only the normal
-            // velocity, so the pressure must push along the normal only, or
-            // a particle sliding over the bumps of the wall lattice gains
-            // energy that no compression paid for (the fast impacts: +1.5%
-            // by t* = 1): the wall acts as a smooth one.
-            let g = match n_wall {
-                Some(n) => n * n.dot(&g),
-                None => g,
-            };
             // Where the floor lifted the wall pressure (wall particles beside
             // and above a free surface, whose hydrostatic extrapolation is
             // negative) the pair sees the extrapolation itself, bounded below
