@@ -193,29 +193,25 @@ pub fn moment_matrix_lanes<const D: usize>(
         // the entries inside the support band, in list order (fluid, then
         // walls); each is written and kept only if inside, without a branch
         let mut len = 0;
-        while len < BATCH {
-            let Some(&j) = fluid.next() else { break };
-            let q = &pk[j as usize];
+        let mut push = |q: &Packed<D>, vol: f64, len: &mut usize| {
             let x_ij = if periodic { dom.displacement(xi, &q.x) } else { xi - q.x };
             let r2 = x_ij.norm_squared();
             for a in 0..D {
-                bx[a][len] = x_ij[a];
+                bx[a][*len] = x_ij[a];
             }
-            br2[len] = r2;
-            bv[len] = q.vol;
-            len += (r2 < beyond2) as usize;
+            br2[*len] = r2;
+            bv[*len] = vol;
+            *len += (r2 < beyond2) as usize;
+        };
+        while len < BATCH {
+            let Some(&j) = fluid.next() else { break };
+            let q = &pk[j as usize];
+            push(q, q.vol, &mut len);
         }
         while len < BATCH {
             let Some(&w) = walls.next() else { break };
             let q = &pk[w as usize];
-            let x_ij = if periodic { dom.displacement(xi, &q.x) } else { xi - q.x };
-            let r2 = x_ij.norm_squared();
-            for a in 0..D {
-                bx[a][len] = x_ij[a];
-            }
-            br2[len] = r2;
-            bv[len] = q.m / nb.rest_density;
-            len += (r2 < beyond2) as usize;
+            push(q, q.m / nb.rest_density, &mut len);
         }
         if len == 0 {
             break;
