@@ -34,6 +34,15 @@ pub const PHYSICS_OPTIONS: &[OptionSpec] = &[
     spec("riemann_limiter", Bool, Value::Bool(true), "")
         .doc("Low-dissipation limiter of Zhang, Hu & Adams 2017 (True) or the paper's full acoustic solver (False)."),
     spec("limiter_eta", Float, Value::Float(3.0), "").doc("Limiter coefficient eta."),
+    spec("riemann_reconstruction", Bool, Value::Bool(false), "")
+        .doc("Riemann formulation: dissipate, in compression, the part of each fluid pair's velocity jump that a linear reconstruction leaves (MUSCL).")
+        .details(
+            "Each particle's velocity gradient (an extra pass, exact for linear fields also where the \
+             support is truncated) reconstructs the two states at the pair's midpoint; the full solver's \
+             dissipation then acts on their jump in compression, instead of the limiter's share of the raw \
+             jump. A smooth flow keeps almost no jump, a particle-scale mode all of it: still water stays \
+             still on its lattice (docs/validation.md §5). Wall pairs keep the limiter.",
+        ),
     spec("artificial_viscosity", Float, Value::None, "")
         .optional()
         .none_means(NoneMeans::ByChoice { option: "formulation", values: &[("riemann", 0.0), ("classic", 0.1)] })

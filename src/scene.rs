@@ -70,6 +70,8 @@ pub struct PhysicsConfig {
     pub surface_tension_model: SurfaceTensionModel,
     /// CSF: the force also on the particles beneath the surface rows.
     pub csf_band: bool,
+    /// Riemann dissipation on the reconstructed velocity jump of fluid pairs.
+    pub riemann_reconstruction: bool,
     /// Equilibrium contact angle in degrees.
     pub contact_angle: f64,
     /// Expected peak speed, used only by the automatic sound speed.
@@ -120,6 +122,7 @@ impl Default for PhysicsConfig {
             surface_tension: None,
             surface_tension_model: SurfaceTensionModel::Csf,
             csf_band: true,
+            riemann_reconstruction: false,
             contact_angle: 90.0,
             reference_speed: None,
             wall_pressure_floor: None,

@@ -28,6 +28,9 @@ VARIANTS = {
     "shepard_every_20": dict(shepard_every=20),
     "gradient_correction": dict(gradient_correction=True),
     "xsph_0.3": dict(xsph=0.3),
+    # measured 2026-12-24: a/20 +8.0% at T = 1.219, +3.8% at 1.997; a/40
+    # +12.4%, +9.95%; a/30 and a/40 within 2.2%
+    "riemann_reconstruction": dict(riemann_reconstruction=True),
 }
 
 #: §11.5: 15 % before the release phase ends (T < 1.9), 10 % after.

@@ -112,6 +112,7 @@ class _PhysicsDict(TypedDict, total=False):
     formulation: Optional[Literal["riemann", "classic"]]
     riemann_limiter: Optional[bool]
     limiter_eta: Optional[float]
+    riemann_reconstruction: Optional[bool]
     artificial_viscosity: Optional[float]
     artificial_viscosity_beta: Optional[float]
     viscosity: Optional[float]

@@ -78,6 +78,7 @@ pub fn set(p: &mut PhysicsConfig, name: &str, value: Value<'_>) -> Result<(), Si
         ("shepard_every", Value::Steps(n)) => p.shepard_every = n as u64,
         ("gradient_correction", v) => p.gradient_correction = flag(v),
         ("csf_band", v) => p.csf_band = flag(v),
+        ("riemann_reconstruction", v) => p.riemann_reconstruction = flag(v),
         ("energy", v) => p.energy = flag(v),
         ("xsph", v) => p.xsph = keep_or(p.xsph, v),
         ("gravity", Value::Vector(g)) => p.gravity = g.to_vec(),

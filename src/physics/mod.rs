@@ -21,6 +21,7 @@ pub mod gravity;
 pub mod riemann;
 pub mod shifting;
 pub mod surface_tension;
+pub mod velocity_gradient;
 pub mod viscosity;
 pub mod walls;
 pub mod xsph;

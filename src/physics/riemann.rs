@@ -145,6 +145,11 @@ pub fn star_state_balanced<const D: usize>(
     StarState { u_star, p_star, v_star }
 }
 
+/// The limiter's eta for the full solver's dissipation in compression and
+/// none in expansion: with it phi = min(eta max(U_L - U_R, 0) / c, 1) is 1
+/// for every compressive pair and 0 otherwise (`riemann_reconstruction`).
+pub const COMPRESSION_ONLY_ETA: f64 = f64::MAX;
+
 /// Riemann-SPH flux (eqs. 5.1-5.4), full (`eta = None`) or limited.
 #[derive(Clone, Copy, Debug)]
 pub struct RiemannFlux {

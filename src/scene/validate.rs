@@ -105,6 +105,12 @@ impl<const D: usize> SceneConfig<D> {
                 return Err(e(name, format!("must be >= 0, got {v}")));
             }
         }
+        if ph.riemann_reconstruction && ph.formulation != crate::scene::Formulation::Riemann {
+            return Err(e(
+                "riemann_reconstruction",
+                "reconstructs the states of the Riemann flux: it needs formulation=\"riemann\"",
+            ));
+        }
         if !(ph.xsph.is_finite() && (0.0..=1.0).contains(&ph.xsph)) {
             return Err(e("xsph", format!("epsilon must lie in [0, 1], got {}", ph.xsph)));
         }

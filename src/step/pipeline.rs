@@ -152,6 +152,8 @@ pub struct Context<const D: usize> {
     pub rates: Rates<D>,
     /// Kernel-gradient correction matrices L_i (fluid only); empty if off.
     pub correction: Vec<Matrix<D>>,
+    /// Velocity gradients (fluid only); empty unless `riemann_reconstruction`.
+    pub velocity_gradient: Vec<Matrix<D>>,
     /// CSF normals and curvatures (fluid only); empty unless CSF is on.
     pub surface: crate::physics::surface_tension::SurfaceFields<D>,
     /// Virial pressure of a pairwise surface-tension model (fluid only);
@@ -237,10 +239,12 @@ impl Fields {
     pub const PACKED: Self = Self(1 << 14);
     /// The XSPH and IIF pair sums the fluid-rates loop gathers.
     pub const PAIR_SUMS: Self = Self(1 << 15);
+    /// The velocity gradients of the fluid particles.
+    pub const VELOCITY_GRADIENT: Self = Self(1 << 16);
     /// The rates [`Pipeline::evaluate`] zeroes before the passes add to them.
     pub const RATES: Self = Self(Self::DRHO.0 | Self::ACC.0 | Self::DE.0 | Self::XSPH.0);
 
-    const NAMES: [&'static str; 16] = [
+    const NAMES: [&'static str; 17] = [
         "fluid state",
         "neighbour lists",
         "wall state",
@@ -257,6 +261,7 @@ impl Fields {
         "conservative force",
         "packed pair inputs",
         "pair sums",
+        "velocity gradients",
     ];
 
     pub const fn or(self, other: Self) -> Self {

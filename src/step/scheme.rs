@@ -17,12 +17,13 @@ use crate::physics::damping::DampingPass;
 use crate::physics::far_field;
 use crate::physics::fluid_rates::{FluidRatesPass, IifSumPass, LaneFlux};
 use crate::physics::gravity::GravityPass;
-use crate::physics::riemann::{ClassicFlux, RiemannFlux};
+use crate::physics::riemann::{ClassicFlux, RiemannFlux, COMPRESSION_ONLY_ETA};
 use crate::physics::shifting::ShiftingPass;
 use crate::physics::surface_tension::{
     calibration_factor, mean_field_strength, wall_ratio_for_angle, CsfBandForcePass, CsfCurvatureForcePass,
     CsfNormalPass, CsfParams, SurfaceEnergyParams, SurfaceEnergyPass, SurfaceTensionModel,
 };
+use crate::physics::velocity_gradient::VelocityGradientPass;
 use crate::physics::walls::WallStatePass;
 use crate::physics::xsph::{XsphForcePass, XsphPass};
 use crate::scene::{Formulation, IntegratorKind, PhysicsConfig, SceneConfig};
@@ -154,14 +155,16 @@ impl Scheme {
 
 /// The fluid-rates loop monomorphised for the switches.
 fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
-    flux: F,
+    fluxes: Fluxes<F>,
     ph: &PhysicsConfig,
     sw: &Switches,
 ) -> Box<dyn Pass<D>> {
     macro_rules! pass {
         ($visc:literal, $energy:literal, $kgc:literal) => {
             Box::new(FluidRatesPass::<D, F, $visc, $energy, $kgc> {
-                flux,
+                flux: fluxes.fluid,
+                wall_flux: fluxes.wall,
+                reconstruct: fluxes.reconstruct,
                 walls: sw.walls,
                 tensile: ph.tensile_correction > 0.0,
                 wall_velocity: sw.no_slip_velocity,
@@ -186,12 +189,28 @@ fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
     }
 }
 
+/// The fluxes of a scene's pairs.
+#[derive(Clone, Copy)]
+struct Fluxes<F> {
+    fluid: F,
+    wall: F,
+    /// The fluid pairs' states are reconstructed at their midpoints.
+    reconstruct: bool,
+}
+
+impl<F: Copy> Fluxes<F> {
+    fn same(flux: F) -> Self {
+        Self { fluid: flux, wall: flux, reconstruct: false }
+    }
+}
+
 /// The rate passes of a scene whose formulation has the flux `F`.
 fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
-    flux: F,
+    fluxes: Fluxes<F>,
     ph: &PhysicsConfig,
     sw: &Switches,
 ) -> Vec<Box<dyn Pass<D>>> {
+    let flux = fluxes.fluid;
     let mut passes: Vec<Box<dyn Pass<D>>> = vec![Box::new(NeighbourPass)];
     if sw.walls {
         // the IIF's rest state is under tension, so its wall is not
@@ -210,7 +229,10 @@ fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
     if ph.gradient_correction {
         passes.push(Box::new(GradientCorrectionPass { walls: sw.walls }));
     }
-    passes.push(fluid_rates_pass::<D, F>(flux, ph, sw));
+    if fluxes.reconstruct {
+        passes.push(Box::new(VelocityGradientPass));
+    }
+    passes.push(fluid_rates_pass::<D, F>(fluxes, ph, sw));
     if sw.gravity {
         passes.push(Box::new(GravityPass));
     }
@@ -242,9 +264,18 @@ fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
 /// [`check_order`] accepts.
 pub fn pipeline<const D: usize>(ph: &PhysicsConfig, sw: &Switches) -> Result<Pipeline<D>, SimError> {
     let mut passes = match ph.formulation {
-        Formulation::Classic => rate_passes::<D, _>(ClassicFlux, ph, sw),
+        Formulation::Classic => rate_passes::<D, _>(Fluxes::same(ClassicFlux), ph, sw),
         Formulation::Riemann => {
-            rate_passes::<D, _>(RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) }, ph, sw)
+            let limited = RiemannFlux { eta: ph.riemann_limiter.then_some(ph.limiter_eta) };
+            let fluxes = if ph.riemann_reconstruction {
+                // the full solver's dissipation in compression only (the
+                // limiter at eta -> inf) on the reconstructed jump
+                let fluid = RiemannFlux { eta: Some(COMPRESSION_ONLY_ETA) };
+                Fluxes { fluid, wall: limited, reconstruct: true }
+            } else {
+                Fluxes::same(limited)
+            };
+            rate_passes::<D, _>(fluxes, ph, sw)
         }
     };
     let far_field = ph.far_field_radius.map(far_field::passes);
@@ -380,7 +411,7 @@ mod tests {
     #[test]
     fn a_reader_before_its_writer_is_refused() {
         let (ph, sw) = scene_switches();
-        let mut passes = rate_passes::<2, _>(ClassicFlux, &ph, &sw);
+        let mut passes = rate_passes::<2, _>(Fluxes::same(ClassicFlux), &ph, &sw);
         let normal = passes.iter().position(|p| p.name() == "surface_normal").unwrap();
         let force = passes.remove(normal + 1);
         assert_eq!(force.name(), "surface_force");

@@ -137,6 +137,7 @@ impl<const D: usize> Simulation<D> {
             params,
             rates,
             correction: if ph.gradient_correction { vec![Matrix::<D>::identity(); nf] } else { vec![] },
+            velocity_gradient: if ph.riemann_reconstruction { vec![Matrix::<D>::zeros(); nf] } else { vec![] },
             surface: if sw.csf.is_some() { SurfaceFields::new(nf) } else { SurfaceFields::default() },
             virial_pressure: if sw.iif { vec![0.0; nf] } else { vec![] }.into_boxed_slice(),
             wall_velocity: if sw.no_slip_velocity { vec![Vector::<D>::zeros(); nw] } else { vec![] },

@@ -27,6 +27,7 @@ CONFIGS: Dict[str, Dict[str, Any]] = {
     "riemann+xsph": dict(formulation="riemann", xsph=0.3),
     "riemann/wendland": dict(formulation="riemann", kernel="wendland"),
     "riemann/normal-wall": dict(formulation="riemann", wall_mirror="normal"),
+    "riemann/reconstructed": dict(formulation="riemann", riemann_reconstruction=True),
     "riemann/kdk": dict(formulation="riemann", integrator="kdk"),
     "riemann/pec": dict(formulation="riemann", integrator="pec"),
     "classic/kdk": dict(formulation="classic", integrator="kdk"),

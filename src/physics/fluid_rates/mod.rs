@@ -61,7 +61,14 @@ impl<const D: usize> Default for PairSums<D> {
 }
 
 pub struct FluidRatesPass<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> {
+    /// The flux of the fluid pairs.
     pub flux: F,
+    /// The flux of the fluid-wall pairs (the same as `flux` unless the
+    /// fluid pairs are reconstructed: the walls keep the limiter).
+    pub wall_flux: F,
+    /// Reconstruct the velocities of each fluid pair at its midpoint from
+    /// `Context::velocity_gradient` (`riemann_reconstruction`).
+    pub reconstruct: bool,
     /// The scene has walls (only for `effects`: without walls the wall
     /// rows are empty and cost nothing).
     pub walls: bool,
@@ -108,6 +115,9 @@ impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const
         if self.tensile {
             e.push("tensile_correction");
         }
+        if self.reconstruct {
+            e.push("riemann_reconstruction");
+        }
         e
     }
     fn access(&self) -> Access {
@@ -116,6 +126,7 @@ impl<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: bool, const
                 | Fields::NEIGHBOURS
                 | Fields::WALL_STATE.when(self.walls)
                 | Fields::CORRECTION.when(KGC)
+                | Fields::VELOCITY_GRADIENT.when(self.reconstruct)
                 | Fields::WALL_VELOCITY.when(VISC && self.wall_velocity)
                 | Fields::PACKED.when(!self.packs),
             writes: Fields::PAIR_STATS

@@ -6,7 +6,7 @@ use super::lanes::{self, LaneFlux, LaneKernel, SideLanes, F4, LANES};
 use super::packed::Packed;
 use super::{FluidRatesPass, PairSums};
 use crate::particles::Vector;
-use crate::physics::riemann::SideState;
+use crate::physics::riemann::{PairFlux, SideState};
 use crate::physics::surface_tension::force_law;
 use crate::physics::viscosity::{monaghan_cleary_factor, monaghan_pi, morris_factor, ViscosityModel};
 use crate::step::pipeline::{Context, Matrix, PairStats, WallMirror, WallSlip};
@@ -72,6 +72,15 @@ fn iif_pair<const D: usize>(
         *force += x_ij * (s / r);
         *virial += s * r;
     }
+}
+
+/// The flux of a pair whose states were reconstructed at its midpoint
+/// (v_L = v_i - half_i), with the continuity, work and XSPH terms of v_i
+/// itself: v_i - v* = (v_L - v*) + half_i.
+#[inline(always)]
+fn with_own_velocity<const D: usize>(fl: PairFlux<D>, half_i: &Vector<D>) -> PairFlux<D> {
+    let work = fl.work + half_i;
+    PairFlux { cont: work * 2.0, xsph: -work, work, ..fl }
 }
 
 /// The unit normal of the wall that fluid particle i sees, pointing out of
@@ -298,7 +307,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let e_ij = x_ij / r;
             let grad = x_ij * dw_r;
             let rho_w = q.rho;
-            let sw = SideState { v: self.flux.wall_side_velocity(&si.v, n_wall.as_ref()), ..q.side() };
+            let sw = SideState { v: self.wall_flux.wall_side_velocity(&si.v, n_wall.as_ref()), ..q.side() };
             let g = if KGC { li * grad } else { grad };
             // Where the floor lifted the wall pressure (wall particles beside
             // and above a free surface, whose hydrostatic extrapolation is
@@ -326,7 +335,7 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             } else {
                 0.0
             };
-            let fl = self.flux.pair(&si, &sw, &e_ij, dp_static);
+            let fl = self.wall_flux.pair(&si, &sw, &e_ij, dp_static);
             let m_w = q.m;
             let pi = if av {
                 // the wall's own velocity for the artificial viscosity
@@ -429,7 +438,22 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             let sj = q.side();
             let (g_tilde, g_bar) = if KGC { (li * grad, (li + ctx.correction[j]) * grad * 0.5) } else { (grad, grad) };
             let dp_static = if prm.hydrostatic_balance { 0.5 * (si.rho + rho_j) * prm.gravity.dot(&x_ij) } else { 0.0 };
-            let fl = self.flux.pair(&si, &sj, &e_ij, dp_static);
+            let fl = if self.reconstruct {
+                // the states at the pair's midpoint: v_L = v_i - G_i x_ij / 2,
+                // v_R = v_j + G_j x_ij / 2
+                let half =
+                    |g: &Matrix<D>| Vector::<D>::from_fn(|a, _| (0..D).fold(0.0, |t, b| t + g[(a, b)] * x_ij[b] * 0.5));
+                let (half_i, half_j) = (half(&ctx.velocity_gradient[i]), half(&ctx.velocity_gradient[j]));
+                let fl = self.flux.pair(
+                    &SideState { v: si.v - half_i, ..si },
+                    &SideState { v: sj.v + half_j, ..sj },
+                    &e_ij,
+                    dp_static,
+                );
+                with_own_velocity(fl, &half_i)
+            } else {
+                self.flux.pair(&si, &sj, &e_ij, dp_static)
+            };
             let m_j = q.m;
             let v_ij = si.v - sj.v;
             let pi = if av {
@@ -604,7 +628,26 @@ impl<const D: usize, F, const VISC: bool, const ENERGY: bool, const KGC: bool> F
             };
             let dp_static =
                 if prm.hydrostatic_balance { s(0.5) * (si.rho + sj.rho) * lanes::dot(&gravity, &x_ij) } else { s(0.0) };
-            let fl = self.flux.pair_lanes(&si, &sj, &e_ij, dp_static);
+            let fl = if self.reconstruct {
+                // as in `fluid_pairs`
+                let gi = &ctx.velocity_gradient[i];
+                let gj: [&Matrix<D>; LANES] = std::array::from_fn(|l| &ctx.velocity_gradient[batch.j[g0 + l] as usize]);
+                let half_i: lanes::V4<D> =
+                    std::array::from_fn(|a| (0..D).fold(s(0.0), |t, b| t + s(gi[(a, b)]) * x_ij[b] * s(0.5)));
+                let half_j: lanes::V4<D> = std::array::from_fn(|a| {
+                    (0..D).fold(s(0.0), |t, b| t + F4(std::array::from_fn(|l| gj[l][(a, b)])) * x_ij[b] * s(0.5))
+                });
+                let fl = self.flux.pair_lanes(
+                    &SideLanes { v: lanes::vsub(&si.v, &half_i), ..si },
+                    &SideLanes { v: lanes::vadd(&sj.v, &half_j), ..sj },
+                    &e_ij,
+                    dp_static,
+                );
+                let work = lanes::vadd(&fl.work, &half_i);
+                lanes::PairFluxLanes { cont: lanes::vscale(&work, s(2.0)), xsph: lanes::vneg(&work), work, ..fl }
+            } else {
+                self.flux.pair_lanes(&si, &sj, &e_ij, dp_static)
+            };
             let m_j = gather!(m);
             let v_ij = lanes::vsub(&si.v, &sj.v);
             let pi = if av {

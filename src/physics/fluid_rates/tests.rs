@@ -69,6 +69,8 @@ fn rates_bits<F: LaneFlux<2>, const VISC: bool, const ENERGY: bool>(
 ) -> Vec<u64> {
     let mut pass = FluidRatesPass::<2, F, VISC, ENERGY, false> {
         flux,
+        wall_flux: flux,
+        reconstruct: false,
         walls: true,
         tensile: true,
         wall_velocity: VISC,
@@ -198,6 +200,8 @@ fn pass_bits<const D: usize, F: LaneFlux<D>, const VISC: bool, const ENERGY: boo
     let (xsph, iif) = (!sim.ctx.pair_sums.is_empty() && sim.ctx.params.xsph > 0.0, sim.ctx.params.s_ff > 0.0);
     let mut pass = FluidRatesPass::<D, F, VISC, ENERGY, KGC> {
         flux,
+        wall_flux: flux,
+        reconstruct: false,
         walls: true,
         tensile: true,
         wall_velocity: VISC && !sim.ctx.wall_velocity.is_empty(),
@@ -527,6 +531,8 @@ fn pair_loop_timing() {
         for lanes in [false, true] {
             let mut pass = FluidRatesPass::<2, F, VISC, false, KGC> {
                 flux,
+                wall_flux: flux,
+                reconstruct: false,
                 walls: true,
                 tensile: true,
                 wall_velocity: VISC && !sim.ctx.wall_velocity.is_empty(),
