@@ -67,7 +67,7 @@ def test_reconstruction_keeps_the_taylor_green_decay():
     assert abs(rate / theory - 1) <= 0.05, (rate, theory)
 
 
-def test_classic_formulation_ignores_nothing_silently():
+def test_the_classic_formulation_refuses_it():
     """The option belongs to the Riemann flux: with the classic formulation it
     is refused before the run."""
     with pytest.raises(dropsph.SceneError, match="riemann_reconstruction"):
