@@ -85,7 +85,9 @@ def test_hydrostatic_tank_2d_settles_to_hydrostatic_pressure(settled_2d):
     "slowly (Riemann on the square lattice): the closest pair passes below the guard's 0.4 dx warning at step "
     "15526 and reaches 0.344 dx at t = 20 sqrt(H/g) (measured 2026-12-17, with the top corners fixed). "
     "Particle shifting A = 2 kept it at 0.483 dx but raised the L2 error from 0.77% to 1.28% and the noise from "
-    "0.20% to 0.69% (measured 2026-12-16), so it is not the fix"))
+    "0.20% to 0.69% (measured 2026-12-16), so it is not the fix. Cause (measured 2026-12-24): the motion starts "
+    "at the side walls and the limiter does not damp small motion; riemann_reconstruction=True keeps the closest "
+    "pair at 0.964 dx (tests/test_riemann_reconstruction.py), but it is not the default"))
 def test_still_water_keeps_its_particles_apart(settled_2d):
     sim, _, _, pair_warnings = settled_2d
     closest = sim.diagnostics()["min_pair_distance_dx"]
