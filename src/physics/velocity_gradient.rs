@@ -5,7 +5,7 @@
 //! C_i = sum_j V_j (x_j - x_i) (x) grad_i W_ij over the fluid neighbours:
 //! exact for a linear velocity field whatever neighbours are missing (a free
 //! surface, a wall), because C_i is the same moment of the positions. Where
-//! C_i is close to singular (a splash of a few particles) A_i alone is
+//! C_i is far from the identity (a corner, a splash of a few particles) A_i alone is
 //! used: it underestimates the gradient, so the reconstruction explains less
 //! of the jump and the pair is dissipated more, the safe side.
 
@@ -14,8 +14,10 @@ use crate::particles::Vector;
 use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
 
-/// Below this |det C_i| the moment is not inverted (a full support gives 1).
-const MIN_MOMENT_DET: f64 = 0.25;
+/// Below this det(C_i)^(1/D) the moment is not inverted: a full support
+/// gives 1, a plane free surface or wall about 0.6 (2D) and 0.62 (3D), a
+/// corner or a splash of a few particles less.
+const MIN_MOMENT_SCALE: f64 = 0.5;
 
 pub struct VelocityGradientPass;
 
@@ -73,8 +75,9 @@ pub fn velocity_gradient<const D: usize>(
         c += x_ji * grad.transpose();
     }
     let det = determinant(&c);
+    let scale = if det > 0.0 { det.powf(1.0 / D as f64) } else { 0.0 };
     match inverse(&c, det) {
-        Some(ci) if det.abs() > MIN_MOMENT_DET => a * ci,
+        Some(ci) if scale > MIN_MOMENT_SCALE => a * ci,
         _ => a,
     }
 }
@@ -112,6 +115,27 @@ mod tests {
             let got = velocity_gradient(&kernel, pts.iter().map(|x| (*x, g * x, dx * dx)));
             assert!((got - g).norm() < 1e-9 * g.norm(), "half support {half}: {got} against {g}");
         }
+    }
+
+    #[test]
+    fn a_linear_field_is_reproduced_in_3d_beside_a_wall() {
+        let dx = 1e-3;
+        let kernel = Kernel::new(KernelKind::WendlandC2, 1.6 * dx, 3);
+        let g = Matrix::<3>::new(0.3, -1.2, 2.5, 0.7, 0.1, -0.4, 1.1, 0.0, -0.9);
+        let mut pts = Vec::new();
+        for a in -4i32..=4 {
+            for b in -4i32..=4 {
+                for c in -1i32..=4 {
+                    // the particle is in the first row above a wall: no neighbours below it
+                    if (a, b, c) != (0, 0, 0) && c >= 0 || c > 0 {
+                        let jitter = 0.05 * dx * (((a * 7 + b * 13 + c * 3) % 5) as f64 - 2.0) / 2.0;
+                        pts.push(Vector::<3>::new(a as f64 * dx + jitter, b as f64 * dx, c as f64 * dx - jitter));
+                    }
+                }
+            }
+        }
+        let got = velocity_gradient(&kernel, pts.iter().map(|x| (*x, g * x, dx * dx * dx)));
+        assert!((got - g).norm() < 1e-9 * g.norm(), "{got} against {g}");
     }
 
     #[test]
