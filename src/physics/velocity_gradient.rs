@@ -11,6 +11,7 @@
 
 use crate::numerics::corrections::{determinant, inverse};
 use crate::particles::Vector;
+use crate::physics::fluid_rates::refresh_packed;
 use crate::step::pipeline::{Access, Context, Fields, Matrix, Pass};
 use rayon::prelude::*;
 
@@ -19,7 +20,16 @@ use rayon::prelude::*;
 /// corner or a splash of a few particles less.
 const MIN_MOMENT_SCALE: f64 = 0.5;
 
-pub struct VelocityGradientPass;
+/// Reads the fluid-rates pass's packed inputs (`Context::packed`): their
+/// positions, volumes and velocities sit side by side, one cache line per
+/// neighbour.
+pub struct VelocityGradientPass {
+    /// Refresh the packed inputs first (false when the gradient correction,
+    /// before it, refreshed them for the same state).
+    pub packs: bool,
+    /// The scene has walls (the packed inputs hold their state).
+    pub walls: bool,
+}
 
 impl<const D: usize> Pass<D> for VelocityGradientPass {
     fn name(&self) -> &'static str {
@@ -30,8 +40,11 @@ impl<const D: usize> Pass<D> for VelocityGradientPass {
     }
     fn access(&self) -> Access {
         Access {
-            reads: Fields::FLUID_STATE | Fields::NEIGHBOURS,
-            writes: Fields::VELOCITY_GRADIENT,
+            reads: Fields::FLUID_STATE
+                | Fields::NEIGHBOURS
+                | Fields::WALL_STATE.when(self.packs && self.walls)
+                | Fields::PACKED.when(!self.packs),
+            writes: Fields::VELOCITY_GRADIENT | Fields::PACKED.when(self.packs),
             ..Access::default()
         }
     }
@@ -39,17 +52,22 @@ impl<const D: usize> Pass<D> for VelocityGradientPass {
         let nf = ctx.particles.n_fluid();
         let mut out = std::mem::take(&mut ctx.velocity_gradient);
         out.resize(nf, Matrix::<D>::zeros());
-        let p = &ctx.particles;
-        let (x, v, m, rho) = (p.positions(), p.velocities(), p.masses(), p.densities());
+        let mut packed = std::mem::take(&mut ctx.packed);
+        if self.packs {
+            refresh_packed(&mut packed, ctx);
+        }
+        let pk = &packed[..];
         let nl = &ctx.neighbours;
         let kernel = ctx.kernel;
         out.par_iter_mut().with_min_len(crate::MIN_PAR_LEN).enumerate().for_each(|(i, gi)| {
+            let (xi, vi) = (pk[i].x, pk[i].v);
             let neighbours = nl.fluid_fluid.row(i).iter().map(|&j| {
-                let j = j as usize;
-                (nl.domain.displacement(&x[j], &x[i]), v[j] - v[i], m[j] / rho[j])
+                let q = &pk[j as usize];
+                (nl.domain.displacement(&q.x, &xi), q.v - vi, q.vol)
             });
             *gi = velocity_gradient(&kernel, neighbours);
         });
+        ctx.packed = packed;
         ctx.velocity_gradient = out;
         Ok(())
     }

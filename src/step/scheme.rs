@@ -172,8 +172,9 @@ fn fluid_rates_pass<const D: usize, F: LaneFlux<D> + 'static>(
                 lanes: <F as LaneFlux<D>>::LANES_PAY,
                 xsph: ph.xsph > 0.0,
                 iif: sw.iif,
-                // the gradient correction, before it, packs them
-                packs: !ph.gradient_correction,
+                // the gradient correction or the velocity gradient, before
+                // it, packs them
+                packs: !ph.gradient_correction && !fluxes.reconstruct,
             })
         };
     }
@@ -230,7 +231,7 @@ fn rate_passes<const D: usize, F: LaneFlux<D> + 'static>(
         passes.push(Box::new(GradientCorrectionPass { walls: sw.walls }));
     }
     if fluxes.reconstruct {
-        passes.push(Box::new(VelocityGradientPass));
+        passes.push(Box::new(VelocityGradientPass { packs: !ph.gradient_correction, walls: sw.walls }));
     }
     passes.push(fluid_rates_pass::<D, F>(fluxes, ph, sw));
     if sw.gravity {
