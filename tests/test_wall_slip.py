@@ -89,3 +89,17 @@ def test_classic_block_without_artificial_viscosity_slides_freely():
     sim.run(0.01)
     vx = np.asarray(sim.velocities)[: sim.n_fluid, 0]
     assert abs(vx.mean() - U) < 1e-3 * U
+
+
+def test_the_2d_impact_wall_holds_the_sliding_lamella():
+    """With the normal mirror the lamella slides freely, and the builder's
+    default wall (9 D in 2D) holds it: at t* = 3 (We 483, D/dx = 16) the tip
+    is at 6.9 D (measured); on a 4 D wall 15 particles are past its end."""
+    from dropsph import scenes
+
+    sc = scenes.drop_impact(resolution=16, wall_mirror="normal", relax_time=2e-4)
+    sim = Simulation(sc)
+    sim.run(sc.meta["impact_time"] + 3.0 * sc.meta["time_scale"])
+    x = np.asarray(sim.positions)[: sim.n_fluid]
+    wall_end = np.abs(sc.wall_positions[:, 0]).max()
+    assert np.abs(x[:, 0]).max() < wall_end - 1.0 * sc.meta["diameter"], np.abs(x[:, 0]).max() / sc.meta["diameter"]

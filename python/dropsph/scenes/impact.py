@@ -70,8 +70,8 @@ def drop_impact(
         ``~/.cache/dropsph``); a cached drop is bitwise the one a fresh
         relaxation gives (:mod:`dropsph.relaxation`).
     wall_half_width : float, optional
-        Wall extends over ``|x|`` <= this (default 4 D). With
-        ``wall_mirror="normal"`` the 2D lamella slides freely and reaches
+        Wall extends over ``|x|`` <= this. Default 4 D, and 9 D in 2D with
+        ``wall_mirror="normal"``: there the lamella slides freely and reaches
         4 D by t* = 1.3 at We 483-760 (D/dx = 30); 9 D holds it to t* = 5.
     sound_speed : float, optional
         c0 in m/s. Default: the paper's 75 m/s, raised to 10 U when the
@@ -134,7 +134,11 @@ def drop_impact(
     pts[:, -1] += centre_height
     vel = np.zeros_like(pts)
     vel[:, -1] = -U
-    half = 4 * diameter if wall_half_width is None else wall_half_width
+    if wall_half_width is None:
+        sliding = dim == 2 and phys.wall_mirror == "normal"
+        half = (9 if sliding else 4) * diameter
+    else:
+        half = wall_half_width
     layers = wall_layers(smoothing_ratio)
     n_half = int(math.ceil(half / dx))
     hor_lo = [-n_half * dx] * (dim - 1)
