@@ -71,9 +71,12 @@ def taylor_green(
     pts = lattice_block([0, 0], [L, L], dx)
     k = 2 * math.pi / L
     x, y = pts[:, 0], pts[:, 1]
-    vel = np.stack([-U * np.cos(k * x) * np.sin(k * y), U * np.sin(k * x) * np.cos(k * y)], axis=1)
+    # the math module's trigonometry, point by point: numpy's vectorised
+    # sin and cos differ in the last bits between CPUs (as in drop_particles)
+    cos, sin = np.vectorize(math.cos, otypes=[float]), np.vectorize(math.sin, otypes=[float])
+    vel = np.stack([-U * cos(k * x) * sin(k * y), U * sin(k * x) * cos(k * y)], axis=1)
     # steady Euler balance of this velocity field: p = -(rho U^2/4)(cos 2kx + cos 2ky)
-    p = -0.25 * rho0 * U * U * (np.cos(2 * k * x) + np.cos(2 * k * y))
+    p = -0.25 * rho0 * U * U * (cos(2 * k * x) + cos(2 * k * y))
     rho = tait_density(p, rho0, phys.sound_speed or 10.0)
     meta = dict(length=L, speed=U, nu=nu, decay_rate=8 * math.pi**2 * nu / L**2)
     return Scene(2, dx, pts, fluid_velocities=vel, fluid_densities=rho, kernel=kernel,
