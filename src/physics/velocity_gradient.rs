@@ -50,8 +50,9 @@ impl<const D: usize> Pass<D> for VelocityGradientPass {
     }
     fn run(&mut self, ctx: &mut Context<D>) -> Result<(), crate::error::SimError> {
         let nf = ctx.particles.n_fluid();
+        // sized once by the simulation, so the step allocates nothing
         let mut out = std::mem::take(&mut ctx.velocity_gradient);
-        out.resize(nf, Matrix::<D>::zeros());
+        debug_assert_eq!(out.len(), nf);
         let mut packed = std::mem::take(&mut ctx.packed);
         if self.packs {
             refresh_packed(&mut packed, ctx);
